@@ -1,0 +1,157 @@
+//! Spec errors: every one names the file, the line and column, and the key.
+
+use std::fmt;
+use std::string::String;
+use std::vec::Vec;
+
+use crate::error::ModelError;
+
+/// Where something stands in a spec file: 1-based line and column, and the dotted key
+/// (`umbilical[2].stiffness[0][1]`, modules and umbilicals counted from 1).
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Location {
+    /// 1-based line.
+    pub line: u32,
+    /// 1-based column, in characters.
+    pub col: u32,
+    /// The dotted key path; empty for the document itself.
+    pub key: String,
+}
+
+/// What is wrong.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SpecErrorKind {
+    /// The file could not be read.
+    #[error("cannot read the spec: {0}")]
+    Io(String),
+    /// The file is not UTF-8.
+    #[error("the spec is not valid UTF-8")]
+    NotUtf8,
+    /// A TOML syntax error (a duplicate key, a truncated file, ...).
+    #[error("TOML syntax error: {0}")]
+    Syntax(String),
+    /// A key the format does not know.
+    #[error("unknown key (expected one of: {})", .expected.join(", "))]
+    UnknownKey {
+        /// The keys allowed here.
+        expected: &'static [&'static str],
+    },
+    /// A required key is missing.
+    #[error("missing required key")]
+    MissingKey,
+    /// A value of the wrong type.
+    #[error("expected {expected}, found {found}")]
+    WrongType {
+        /// What the format wants here.
+        expected: &'static str,
+        /// What the file has.
+        found: &'static str,
+    },
+    /// An array of the wrong length.
+    #[error("expected an array of {expected} entries, found {found}")]
+    WrongLength {
+        /// The length wanted.
+        expected: usize,
+        /// The length given.
+        found: usize,
+    },
+    /// A string scalar that is not a Rust identifier.
+    #[error("`{0}` is not a runtime parameter name (a Rust identifier such as `mass` or `k_u1`)")]
+    NotIdentifier(String),
+    /// A runtime parameter that resolves to nothing.
+    #[error("`{name}` names no {context}")]
+    UnknownParameter {
+        /// The parameter name.
+        name: String,
+        /// What it should have named ("parameter in [parameters] or --set", "field of `GLimit`").
+        context: String,
+    },
+    /// A mass that is not positive.
+    #[error("the mass must be positive, got {0}")]
+    NonPositiveMass(f64),
+    /// An inertia matrix that is not symmetric.
+    #[error("the inertia matrix is not symmetric")]
+    InertiaNotSymmetric,
+    /// An inertia matrix that is not positive definite.
+    #[error("the inertia matrix is not positive definite, so M_X is singular")]
+    InertiaNotPositiveDefinite,
+    /// A NaN or infinite number.
+    #[error("the number is not finite")]
+    NonFinite,
+    /// No `[[module]]`.
+    #[error("the spec has no [[module]]: at least one isolator module is required")]
+    NoModules,
+    /// An `[uncertainty]` umbilical index that names no umbilical.
+    #[error("umbilical {index} does not exist (the spec has {count} umbilicals, counted from 1)")]
+    NoSuchUmbilical {
+        /// The index given.
+        index: i64,
+        /// How many umbilicals there are.
+        count: usize,
+    },
+    /// Both `azimuth_deg` and `azimuth`.
+    #[error("give either `azimuth_deg` or `azimuth`, not both")]
+    AzimuthBoth,
+    /// Neither `azimuth_deg` nor `azimuth`.
+    #[error("missing the module azimuth: give `azimuth_deg` (degrees) or `azimuth` (radians)")]
+    AzimuthMissing,
+    /// The resolved configuration cannot be evaluated.
+    #[error("the model cannot be built: {0}")]
+    Model(ModelError),
+}
+
+/// One spec error, with its file and location.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpecError {
+    /// The file as named to the reader.
+    pub file: String,
+    /// Where.
+    pub location: Location,
+    /// What.
+    pub kind: SpecErrorKind,
+}
+
+impl fmt::Display for SpecError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Location { line, col, key } = &self.location;
+        write!(f, "{}:{line}:{col}: ", self.file)?;
+        if !key.is_empty() {
+            write!(f, "{key}: ")?;
+        }
+        write!(f, "{}", self.kind)
+    }
+}
+
+impl std::error::Error for SpecError {}
+
+/// Every error found in one spec, in file order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpecErrors(pub Vec<SpecError>);
+
+impl SpecErrors {
+    /// The errors, in file order.
+    pub fn iter(&self) -> impl Iterator<Item = &SpecError> {
+        self.0.iter()
+    }
+
+    pub(crate) fn sorted(mut errors: Vec<SpecError>) -> SpecErrors {
+        errors.sort_by_key(|e| (e.location.line, e.location.col));
+        errors.dedup();
+        SpecErrors(errors)
+    }
+}
+
+impl fmt::Display for SpecErrors {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, e) in self.0.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{e}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for SpecErrors {}

@@ -1,0 +1,481 @@
+//! Stage 1: TOML text to a [`Spec`], with the location of every value.
+//!
+//! The text is parsed by the `toml` crate into its spanned document tree (`DeTable`), then
+//! walked by hand so that *every* problem is reported, each with its own key and position,
+//! rather than the first one serde would stop at.
+
+use std::borrow::ToOwned;
+use std::format;
+use std::string::{String, ToString};
+use std::vec::Vec;
+
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+use super::error::{Location, SpecError, SpecErrorKind, SpecErrors};
+use super::{
+    Azimuth, Body, Inertia, ModuleSpec, Parameter, Payload, Point, Scalar, ScalarValue, Spec,
+    Tensor, UmbilicalSpec,
+};
+
+const ROOT_KEYS: &[&str] =
+    &["name", "parameters", "platform", "payload", "disturbance", "module", "umbilical", "uncertainty"];
+const BODY_KEYS: &[&str] = &["mass", "cm", "inertia"];
+const PAYLOAD_KEYS: &[&str] = &["name", "mass", "cm", "inertia"];
+const INERTIA_KEYS: &[&str] = &["xx", "yy", "zz", "xy", "xz", "yz"];
+const DISTURBANCE_KEYS: &[&str] = &["point"];
+const MODULE_KEYS: &[&str] =
+    &["azimuth_deg", "azimuth", "actuator", "accelerometer", "position_sensor"];
+const UMBILICAL_KEYS: &[&str] =
+    &["attach", "stiffness", "damping", "stiffness_scale", "damping_scale"];
+const UNCERTAINTY_KEYS: &[&str] = &["umbilical"];
+
+/// Rust keywords, which cannot name a struct field.
+const KEYWORDS: &[&str] = &[
+    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum",
+    "extern", "false", "fn", "for", "gen", "if", "impl", "in", "let", "loop", "match", "mod",
+    "move", "mut", "pub", "ref", "return", "self", "Self", "static", "struct", "super", "trait",
+    "true", "type", "unsafe", "use", "where", "while", "abstract", "become", "box", "do",
+    "final", "macro", "override", "priv", "try", "typeof", "unsized", "virtual", "yield",
+];
+
+/// Whether `s` can name a runtime parameter: a Rust identifier that is not a keyword.
+pub fn is_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    let Some(first) = chars.next() else { return false };
+    (first == '_' || first.is_ascii_alphabetic())
+        && chars.all(|c| c == '_' || c.is_ascii_alphanumeric())
+        && s != "_"
+        && !KEYWORDS.contains(&s)
+}
+
+struct Reader<'a> {
+    file: &'a str,
+    line_starts: Vec<usize>,
+    text: &'a str,
+    errors: Vec<SpecError>,
+}
+
+type Value<'i> = Spanned<DeValue<'i>>;
+
+fn type_name(v: &DeValue<'_>) -> &'static str {
+    match v {
+        DeValue::String(_) => "a string",
+        DeValue::Integer(_) => "an integer",
+        DeValue::Float(_) => "a float",
+        DeValue::Boolean(_) => "a boolean",
+        DeValue::Datetime(_) => "a datetime",
+        DeValue::Array(_) => "an array",
+        DeValue::Table(_) => "a table",
+    }
+}
+
+fn join(path: &str, key: &str) -> String {
+    if path.is_empty() { key.to_owned() } else { format!("{path}.{key}") }
+}
+
+impl<'a> Reader<'a> {
+    fn new(file: &'a str, text: &'a str) -> Self {
+        let mut line_starts = std::vec![0];
+        line_starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+        Reader { file, line_starts, text, errors: Vec::new() }
+    }
+
+    fn location(&self, offset: usize, key: &str) -> Location {
+        let offset = offset.min(self.text.len());
+        let line = self.line_starts.partition_point(|&s| s <= offset);
+        let start = self.line_starts[line - 1];
+        let col = self.text.get(start..offset).map_or(offset - start, |s| s.chars().count()) + 1;
+        Location { line: line as u32, col: col as u32, key: key.to_owned() }
+    }
+
+    fn error(&mut self, offset: usize, key: &str, kind: SpecErrorKind) {
+        let location = self.location(offset, key);
+        self.errors.push(SpecError { file: self.file.to_owned(), location, kind });
+    }
+
+    fn wrong_type(&mut self, v: &Value<'_>, key: &str, expected: &'static str) {
+        let found = type_name(v.get_ref());
+        self.error(v.span().start, key, SpecErrorKind::WrongType { expected, found });
+    }
+
+    /// Reports keys of `table` not in `allowed`.
+    fn unknown_keys(&mut self, table: &DeTable<'_>, path: &str, allowed: &'static [&'static str]) {
+        for (k, _) in table.iter() {
+            if !allowed.contains(&k.get_ref().as_ref()) {
+                self.error(k.span().start, &join(path, k.get_ref()), SpecErrorKind::UnknownKey {
+                    expected: allowed,
+                });
+            }
+        }
+    }
+
+    fn get<'t, 'i>(table: &'t DeTable<'i>, key: &str) -> Option<&'t Value<'i>> {
+        table.iter().find(|(k, _)| k.get_ref().as_ref() == key).map(|(_, v)| v)
+    }
+
+    /// A required key; reports it missing at `at` (the table's header).
+    fn required<'t, 'i>(
+        &mut self,
+        table: &'t DeTable<'i>,
+        at: usize,
+        path: &str,
+        key: &str,
+    ) -> Option<&'t Value<'i>> {
+        let v = Self::get(table, key);
+        if v.is_none() {
+            self.error(at, &join(path, key), SpecErrorKind::MissingKey);
+        }
+        v
+    }
+
+    fn table<'t, 'i>(&mut self, v: &'t Value<'i>, key: &str) -> Option<&'t DeTable<'i>> {
+        match v.get_ref() {
+            DeValue::Table(t) => Some(t),
+            _ => {
+                self.wrong_type(v, key, "a table");
+                None
+            }
+        }
+    }
+
+    fn array<'t, 'i>(&mut self, v: &'t Value<'i>, key: &str) -> Option<&'t [Value<'i>]> {
+        match v.get_ref() {
+            DeValue::Array(a) => Some(a),
+            _ => {
+                self.wrong_type(v, key, "an array");
+                None
+            }
+        }
+    }
+
+    fn number(&mut self, v: &Value<'_>, key: &str) -> Option<f64> {
+        let x = match v.get_ref() {
+            DeValue::Integer(i) => i64::from_str_radix(&i.as_str().replace('_', ""), i.radix())
+                .ok()
+                .map(|i| i as f64),
+            DeValue::Float(f) => {
+                let s = f.as_str().replace('_', "");
+                s.strip_prefix('+').unwrap_or(&s).parse::<f64>().ok()
+            }
+            _ => {
+                self.wrong_type(v, key, "a number");
+                return None;
+            }
+        };
+        match x {
+            Some(x) if x.is_finite() => Some(x),
+            _ => {
+                self.error(v.span().start, key, SpecErrorKind::NonFinite);
+                None
+            }
+        }
+    }
+
+    fn string(&mut self, v: &Value<'_>, key: &str) -> Option<String> {
+        match v.get_ref() {
+            DeValue::String(s) => Some(s.to_string()),
+            _ => {
+                self.wrong_type(v, key, "a string");
+                None
+            }
+        }
+    }
+
+    fn scalar(&mut self, v: &Value<'_>, key: &str) -> Option<Scalar> {
+        let location = self.location(v.span().start, key);
+        let value = match v.get_ref() {
+            DeValue::String(s) => {
+                if !is_identifier(s) {
+                    self.error(v.span().start, key, SpecErrorKind::NotIdentifier(s.to_string()));
+                    return None;
+                }
+                ScalarValue::Param(s.to_string())
+            }
+            DeValue::Integer(_) | DeValue::Float(_) => ScalarValue::Number(self.number(v, key)?),
+            _ => {
+                self.wrong_type(v, key, "a number or a parameter name");
+                return None;
+            }
+        };
+        Some(Scalar { value, location })
+    }
+
+    /// An array of exactly `N` items, each read by `item`.
+    fn fixed<T, const N: usize>(
+        &mut self,
+        v: &Value<'_>,
+        key: &str,
+        mut item: impl FnMut(&mut Self, &Value<'_>, &str) -> Option<T>,
+    ) -> Option<[T; N]> {
+        let items = self.array(v, key)?;
+        if items.len() != N {
+            self.error(v.span().start, key, SpecErrorKind::WrongLength {
+                expected: N,
+                found: items.len(),
+            });
+            return None;
+        }
+        let read: Vec<Option<T>> =
+            items.iter().enumerate().map(|(i, x)| item(self, x, &format!("{key}[{i}]"))).collect();
+        let read: Option<Vec<T>> = read.into_iter().collect();
+        read?.try_into().ok()
+    }
+
+    fn point(&mut self, v: &Value<'_>, key: &str) -> Option<Point> {
+        self.fixed(v, key, Self::scalar)
+    }
+
+    fn matrix(&mut self, v: &Value<'_>, key: &str) -> Option<[[Scalar; 3]; 3]> {
+        self.fixed(v, key, Self::point)
+    }
+
+    fn tensor(&mut self, v: &Value<'_>, key: &str) -> Option<Tensor> {
+        match v.get_ref() {
+            DeValue::Array(items) if items.first().is_some_and(|x| x.get_ref().is_array()) => {
+                self.matrix(v, key).map(Tensor::Full)
+            }
+            DeValue::Array(_) => self.point(v, key).map(Tensor::Diagonal),
+            DeValue::String(_) | DeValue::Integer(_) | DeValue::Float(_) => {
+                self.scalar(v, key).map(Tensor::Isotropic)
+            }
+            _ => {
+                self.wrong_type(v, key, "a number, [kx, ky, kz] or a 3x3 array");
+                None
+            }
+        }
+    }
+
+    fn inertia(&mut self, v: &Value<'_>, key: &str) -> Option<Inertia> {
+        match v.get_ref() {
+            DeValue::Table(t) => {
+                self.unknown_keys(t, key, INERTIA_KEYS);
+                let at = v.span().start;
+                let get = |r: &mut Self, k: &str| {
+                    let path = join(key, k);
+                    r.required(t, at, key, k).and_then(|x| r.scalar(x, &path))
+                };
+                let [xx, yy, zz, xy, xz, yz] =
+                    ["xx", "yy", "zz", "xy", "xz", "yz"].map(|k| get(self, k));
+                Some(Inertia::Products { diagonal: [xx?, yy?, zz?], products: [xy?, xz?, yz?] })
+            }
+            DeValue::Array(_) => self.matrix(v, key).map(Inertia::Matrix),
+            _ => {
+                self.wrong_type(v, key, "an inline table { xx, yy, zz, xy, xz, yz } or a 3x3 array");
+                None
+            }
+        }
+    }
+
+    fn body(&mut self, table: &DeTable<'_>, at: usize, path: &str) -> Option<Body> {
+        let location = self.location(at, path);
+        let mass = self.required(table, at, path, "mass").and_then(|v| {
+            let key = join(path, "mass");
+            let s = self.scalar(v, &key)?;
+            if let Some(m) = s.number()
+                && m <= 0.0
+            {
+                self.error(v.span().start, &key, SpecErrorKind::NonPositiveMass(m));
+            }
+            Some(s)
+        });
+        let cm = self.required(table, at, path, "cm").and_then(|v| self.point(v, &join(path, "cm")));
+        let inertia = self
+            .required(table, at, path, "inertia")
+            .and_then(|v| self.inertia(v, &join(path, "inertia")));
+        Some(Body { mass: mass?, cm: cm?, inertia: inertia?, location })
+    }
+
+    /// The tables of an array of tables (`[[module]]`), with their paths `key[1]`, `key[2]`...
+    fn tables<'t, 'i>(
+        &mut self,
+        v: &'t Value<'i>,
+        key: &str,
+    ) -> Vec<(String, usize, &'t DeTable<'i>)> {
+        let Some(items) = self.array(v, key) else { return Vec::new() };
+        let mut out = Vec::new();
+        for (i, item) in items.iter().enumerate() {
+            let path = format!("{key}[{}]", i + 1);
+            if let Some(t) = self.table(item, &path) {
+                out.push((path, item.span().start, t));
+            }
+        }
+        out
+    }
+
+    fn module(&mut self, t: &DeTable<'_>, at: usize, path: &str) -> Option<ModuleSpec> {
+        self.unknown_keys(t, path, MODULE_KEYS);
+        let deg = Self::get(t, "azimuth_deg");
+        let rad = Self::get(t, "azimuth");
+        let azimuth = match (deg, rad) {
+            (Some(d), None) => self.scalar(d, &join(path, "azimuth_deg")).map(Azimuth::Degrees),
+            (None, Some(r)) => self.scalar(r, &join(path, "azimuth")).map(Azimuth::Radians),
+            (Some(_), Some(r)) => {
+                self.error(r.span().start, &join(path, "azimuth"), SpecErrorKind::AzimuthBoth);
+                None
+            }
+            (None, None) => {
+                self.error(at, &join(path, "azimuth_deg"), SpecErrorKind::AzimuthMissing);
+                None
+            }
+        };
+        let point = |r: &mut Self, k: &str| {
+            r.required(t, at, path, k).and_then(|v| r.point(v, &join(path, k)))
+        };
+        let actuator = point(self, "actuator");
+        let accelerometer = point(self, "accelerometer");
+        let position_sensor = point(self, "position_sensor");
+        Some(ModuleSpec {
+            azimuth: azimuth?,
+            actuator: actuator?,
+            accelerometer: accelerometer?,
+            position_sensor: position_sensor?,
+        })
+    }
+
+    fn umbilical(&mut self, t: &DeTable<'_>, at: usize, path: &str) -> Option<UmbilicalSpec> {
+        self.unknown_keys(t, path, UMBILICAL_KEYS);
+        let attach = self.required(t, at, path, "attach").and_then(|v| self.point(v, &join(path, "attach")));
+        let tensor = |r: &mut Self, k: &str| {
+            r.required(t, at, path, k).and_then(|v| r.tensor(v, &join(path, k)))
+        };
+        let stiffness = tensor(self, "stiffness");
+        let damping = tensor(self, "damping");
+        let scale = |r: &mut Self, k: &str| match Self::get(t, k) {
+            None => Some(None),
+            Some(v) => r.scalar(v, &join(path, k)).map(Some),
+        };
+        let stiffness_scale = scale(self, "stiffness_scale");
+        let damping_scale = scale(self, "damping_scale");
+        Some(UmbilicalSpec {
+            attach: attach?,
+            stiffness: stiffness?,
+            damping: damping?,
+            stiffness_scale: stiffness_scale?,
+            damping_scale: damping_scale?,
+        })
+    }
+
+    fn parameters(&mut self, v: &Value<'_>) -> Vec<Parameter> {
+        let Some(t) = self.table(v, "parameters") else { return Vec::new() };
+        let mut out = Vec::new();
+        for (k, value) in t.iter() {
+            let name = k.get_ref().to_string();
+            let key = join("parameters", &name);
+            if !is_identifier(&name) {
+                self.error(k.span().start, &key, SpecErrorKind::NotIdentifier(name));
+                continue;
+            }
+            if let Some(x) = self.number(value, &key) {
+                let location = self.location(k.span().start, &key);
+                out.push(Parameter { name, value: x, location });
+            }
+        }
+        out.sort_by_key(|p| (p.location.line, p.location.col));
+        out
+    }
+
+    fn spec(&mut self, root: &DeTable<'_>) -> Option<Spec> {
+        self.unknown_keys(root, "", ROOT_KEYS);
+        let name = self.required(root, 0, "", "name").and_then(|v| self.string(v, "name"));
+        let parameters = Self::get(root, "parameters").map_or_else(Vec::new, |v| self.parameters(v));
+        let platform = self.required(root, 0, "", "platform").and_then(|v| {
+            let t = self.table(v, "platform")?;
+            self.unknown_keys(t, "platform", BODY_KEYS);
+            self.body(t, v.span().start, "platform")
+        });
+        let mut payloads = Vec::new();
+        if let Some(v) = Self::get(root, "payload") {
+            for (path, at, t) in self.tables(v, "payload") {
+                self.unknown_keys(t, &path, PAYLOAD_KEYS);
+                let name = self.required(t, at, &path, "name").and_then(|v| self.string(v, &join(&path, "name")));
+                let body = self.body(t, at, &path);
+                if let (Some(name), Some(body)) = (name, body) {
+                    payloads.push(Payload { name, body });
+                }
+            }
+        }
+        let disturbance = self.required(root, 0, "", "disturbance").and_then(|v| {
+            let t = self.table(v, "disturbance")?;
+            self.unknown_keys(t, "disturbance", DISTURBANCE_KEYS);
+            let p = self.required(t, v.span().start, "disturbance", "point")?;
+            self.point(p, "disturbance.point")
+        });
+        let mut modules = Vec::new();
+        let mut modules_ok = true;
+        if let Some(v) = Self::get(root, "module") {
+            for (path, at, t) in self.tables(v, "module") {
+                match self.module(t, at, &path) {
+                    Some(m) => modules.push(m),
+                    None => modules_ok = false,
+                }
+            }
+        }
+        let mut umbilicals = Vec::new();
+        let mut umbilicals_ok = true;
+        if let Some(v) = Self::get(root, "umbilical") {
+            for (path, at, t) in self.tables(v, "umbilical") {
+                match self.umbilical(t, at, &path) {
+                    Some(u) => umbilicals.push(u),
+                    None => umbilicals_ok = false,
+                }
+            }
+        }
+        let mut uncertain_umbilical = None;
+        if let Some(v) = Self::get(root, "uncertainty")
+            && let Some(t) = self.table(v, "uncertainty")
+        {
+            self.unknown_keys(t, "uncertainty", UNCERTAINTY_KEYS);
+            if let Some(i) = self.required(t, v.span().start, "uncertainty", "umbilical") {
+                let key = "uncertainty.umbilical";
+                match i.get_ref() {
+                    DeValue::Integer(_) => {
+                        let index = self.number(i, key).map_or(0, |x| x as i64);
+                        if index >= 1 && (index as usize) <= umbilicals.len() {
+                            uncertain_umbilical = Some(index as usize - 1);
+                        } else if umbilicals_ok {
+                            self.error(i.span().start, key, SpecErrorKind::NoSuchUmbilical {
+                                index,
+                                count: umbilicals.len(),
+                            });
+                        }
+                    }
+                    _ => self.wrong_type(i, key, "an integer (1-based umbilical index)"),
+                }
+            }
+        }
+        if !modules_ok {
+            return None;
+        }
+        Some(Spec {
+            file: self.file.to_owned(),
+            name: name?,
+            parameters,
+            platform: platform?,
+            payloads,
+            disturbance: disturbance?,
+            modules,
+            umbilicals,
+            uncertain_umbilical,
+        })
+    }
+}
+
+/// Reads `text` into a [`Spec`], or every error found.
+pub(super) fn read(file: &str, text: &str) -> Result<Spec, SpecErrors> {
+    let mut reader = Reader::new(file, text);
+    let root = match DeTable::parse(text) {
+        Ok(root) => root,
+        Err(e) => {
+            let offset = e.span().map_or(0, |s| s.start);
+            let message = e.message().trim().replace('\n', " ");
+            reader.error(offset, "", SpecErrorKind::Syntax(message));
+            return Err(SpecErrors::sorted(reader.errors));
+        }
+    };
+    let spec = reader.spec(root.get_ref());
+    match spec {
+        Some(spec) if reader.errors.is_empty() => Ok(spec),
+        _ => Err(SpecErrors::sorted(reader.errors)),
+    }
+}

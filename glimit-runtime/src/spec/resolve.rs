@@ -1,0 +1,199 @@
+//! Stage 3: runtime parameters get values, and the spec becomes a numeric [`Config`].
+
+use std::format;
+use std::string::String;
+use std::vec::Vec;
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::check::inertia_location;
+use super::error::{Location, SpecError, SpecErrorKind, SpecErrors};
+use super::{Azimuth, Body, Point, Scalar, ScalarValue, Spec, Tensor};
+use crate::config::{Config, Module, RigidBody, Umbilical};
+use crate::error::ModelError;
+use crate::trig::{sincos_deg, sincos_rad};
+
+struct Resolver<'s, 'f> {
+    spec: &'s Spec,
+    lookup: &'f dyn Fn(&str) -> Option<f64>,
+    context: &'f str,
+    errors: Vec<SpecError>,
+}
+
+impl Resolver<'_, '_> {
+    fn scalar(&mut self, s: &Scalar) -> f64 {
+        match &s.value {
+            ScalarValue::Number(x) => *x,
+            ScalarValue::Param(name) => match (self.lookup)(name) {
+                Some(x) if x.is_finite() => x,
+                Some(_) => {
+                    self.errors.push(self.spec.error(&s.location, SpecErrorKind::NonFinite));
+                    f64::NAN
+                }
+                None => {
+                    let kind = SpecErrorKind::UnknownParameter {
+                        name: name.clone(),
+                        context: self.context.into(),
+                    };
+                    self.errors.push(self.spec.error(&s.location, kind));
+                    f64::NAN
+                }
+            },
+        }
+    }
+
+    fn point(&mut self, p: &Point) -> Vector3<f64> {
+        Vector3::new(self.scalar(&p[0]), self.scalar(&p[1]), self.scalar(&p[2]))
+    }
+
+    fn tensor(&mut self, t: &Tensor, scale: Option<&Scalar>) -> Matrix3<f64> {
+        let scale = scale.map_or(1.0, |s| self.scalar(s));
+        let mut m = Matrix3::zeros();
+        match t {
+            Tensor::Isotropic(k) => m.fill_diagonal(self.scalar(k)),
+            Tensor::Diagonal(d) => {
+                for (i, k) in d.iter().enumerate() {
+                    m[(i, i)] = self.scalar(k);
+                }
+            }
+            Tensor::Full(rows) => {
+                for (i, row) in rows.iter().enumerate() {
+                    for (j, k) in row.iter().enumerate() {
+                        m[(i, j)] = self.scalar(k);
+                    }
+                }
+            }
+        }
+        m * scale
+    }
+
+    fn body(&mut self, b: &Body) -> RigidBody {
+        let mut inertia = Matrix3::zeros();
+        for i in 0..3 {
+            for j in 0..3 {
+                let (sign, s) = b.inertia.entry(i, j);
+                inertia[(i, j)] = sign * self.scalar(s);
+            }
+        }
+        RigidBody { mass: self.scalar(&b.mass), cm: self.point(&b.cm), inertia }
+    }
+}
+
+impl Spec {
+    /// The numeric configuration, with each runtime parameter's value from `lookup`.
+    ///
+    /// `context` says what a parameter must name, for the message when `lookup` has no value
+    /// (for example "parameter in [parameters] or --set"). Checks the resolved
+    /// configuration as the model needs it (each body and the composite: mass > 0, inertia
+    /// symmetric positive definite; everything finite) and reports a failure at the key
+    /// that caused it.
+    pub fn resolve(
+        &self,
+        lookup: &dyn Fn(&str) -> Option<f64>,
+        context: &str,
+    ) -> Result<Config, SpecErrors> {
+        let mut r = Resolver { spec: self, lookup, context, errors: Vec::new() };
+        let platform = r.body(&self.platform);
+        let payloads: Vec<RigidBody> = self.payloads.iter().map(|p| r.body(&p.body)).collect();
+        let disturbance = r.point(&self.disturbance);
+        let modules = self
+            .modules
+            .iter()
+            .map(|m| {
+                let (sin, cos) = match &m.azimuth {
+                    Azimuth::Degrees(d) => sincos_deg(r.scalar(d)),
+                    Azimuth::Radians(a) => sincos_rad(r.scalar(a)),
+                };
+                Module {
+                    sin,
+                    cos,
+                    actuator: r.point(&m.actuator),
+                    accelerometer: r.point(&m.accelerometer),
+                    position_sensor: r.point(&m.position_sensor),
+                }
+            })
+            .collect();
+        let umbilicals = self
+            .umbilicals
+            .iter()
+            .map(|u| Umbilical {
+                attach: r.point(&u.attach),
+                stiffness: r.tensor(&u.stiffness, u.stiffness_scale.as_ref()),
+                damping: r.tensor(&u.damping, u.damping_scale.as_ref()),
+            })
+            .collect();
+        if !r.errors.is_empty() {
+            return Err(SpecErrors::sorted(r.errors));
+        }
+        // Each body on its own, at its own keys, then the composite.
+        let mut errors = Vec::new();
+        let named = core::iter::once(&self.platform).chain(self.payloads.iter().map(|p| &p.body));
+        let numeric = core::iter::once(&platform).chain(payloads.iter());
+        for (spec_body, body) in named.zip(numeric) {
+            if let Err(e) = body.validate() {
+                errors.push(self.body_error(spec_body, e));
+            }
+        }
+        if !errors.is_empty() {
+            return Err(SpecErrors::sorted(errors));
+        }
+        let mut bodies = std::vec![platform];
+        bodies.extend(payloads);
+        let config = Config {
+            name: self.name.clone(),
+            body: RigidBody::composite(&bodies),
+            disturbance,
+            modules,
+            umbilicals,
+            uncertain_umbilical: self.uncertain_umbilical,
+        };
+        config.validate().map_err(|e| SpecErrors(std::vec![self.body_error(&self.platform, e)]))?;
+        Ok(config)
+    }
+
+    /// [`Spec::resolve`] for the CLI: parameters from `overrides` (`--set`) first, then from
+    /// the spec's `[parameters]` table. An override that names no parameter of the spec is
+    /// an error too (it is almost always a typo).
+    pub fn resolve_with(&self, overrides: &[(String, f64)]) -> Result<Config, SpecErrors> {
+        let used = self.parameter_names();
+        let unused: Vec<SpecError> = overrides
+            .iter()
+            .filter(|(name, _)| !used.contains(&name.as_str()))
+            .map(|(name, _)| SpecError {
+                file: self.file.clone(),
+                location: Location { line: 1, col: 1, key: format!("--set {name}") },
+                kind: SpecErrorKind::UnknownParameter {
+                    name: name.clone(),
+                    context: String::from("runtime parameter used by this spec"),
+                },
+            })
+            .collect();
+        if !unused.is_empty() {
+            return Err(SpecErrors(unused));
+        }
+        let lookup = |name: &str| {
+            overrides
+                .iter()
+                .rev()
+                .find(|(n, _)| n == name)
+                .map(|(_, v)| *v)
+                .or_else(|| self.parameters.iter().find(|p| p.name == name).map(|p| p.value))
+        };
+        self.resolve(&lookup, "parameter in [parameters] or --set")
+    }
+
+    fn body_error(&self, body: &Body, e: ModelError) -> SpecError {
+        match e {
+            ModelError::NonPositiveMass(m) => {
+                self.error(&body.mass.location, SpecErrorKind::NonPositiveMass(m))
+            }
+            ModelError::InertiaNotSymmetric => {
+                self.error(&inertia_location(body), SpecErrorKind::InertiaNotSymmetric)
+            }
+            ModelError::InertiaNotPositiveDefinite => {
+                self.error(&inertia_location(body), SpecErrorKind::InertiaNotPositiveDefinite)
+            }
+            other => self.error(&body.location, SpecErrorKind::Model(other)),
+        }
+    }
+}

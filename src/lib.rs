@@ -1,0 +1,1 @@
+pub use glimit_runtime::*;
