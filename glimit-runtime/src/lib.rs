@@ -60,6 +60,8 @@ pub mod export;
 #[cfg(feature = "alloc")]
 pub mod matrices;
 #[cfg(feature = "alloc")]
+pub mod modes;
+#[cfg(feature = "alloc")]
 pub mod reference;
 #[cfg(feature = "spec")]
 pub mod spec;
@@ -74,3 +76,5 @@ pub use matrices::Matrices;
 pub use model::{Factor, IsolatorModel, SensorOutput, StateSpace, Uncertainty};
 #[cfg(feature = "alloc")]
 pub use reference::{Reference, ReferenceModel};
+#[cfg(feature = "alloc")]
+pub use truth::TruthModel;
