@@ -16,7 +16,11 @@ use glimit::{Matrices, Reference};
 use nalgebra::{DMatrix, SMatrix, Vector3};
 
 #[derive(Parser)]
-#[command(name = "glimit", version, about = "Linearized equations of motion of g-LIMIT-like isolators")]
+#[command(
+    name = "glimit",
+    version,
+    about = "Linearized equations of motion of g-LIMIT-like isolators"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -48,7 +52,9 @@ struct ModelArgs {
 }
 
 fn parse_assignment(s: &str) -> Result<(String, f64), String> {
-    let (name, value) = s.split_once('=').ok_or_else(|| format!("`{s}` is not NAME=VALUE"))?;
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("`{s}` is not NAME=VALUE"))?;
     let value: f64 = value
         .trim()
         .parse()
@@ -62,7 +68,9 @@ fn parse_assignment(s: &str) -> Result<(String, f64), String> {
 fn parse_theta(s: &str) -> Result<Vector3<f64>, String> {
     let parts: Vec<&str> = s.split(',').collect();
     if parts.len() != 3 {
-        return Err(format!("`{s}` is not three comma-separated angles tx,ty,tz (rad)"));
+        return Err(format!(
+            "`{s}` is not three comma-separated angles tx,ty,tz (rad)"
+        ));
     }
     let mut v = Vector3::zeros();
     for (i, p) in parts.iter().enumerate() {
@@ -102,7 +110,9 @@ fn model(args: &ModelArgs) -> Result<String, Vec<String>> {
     let file = args.spec.display().to_string();
     let mut reference = Reference::new(config).map_err(|e| vec![format!("{file}: {e}")])?;
     if let Some(theta) = args.theta {
-        reference = reference.at_attitude(theta).map_err(|e| vec![format!("{file}: {e}")])?;
+        reference = reference
+            .at_attitude(theta)
+            .map_err(|e| vec![format!("{file}: {e}")])?;
     }
     let matrices = Matrices::from_reference(&reference);
     if args.json {
@@ -164,13 +174,28 @@ fn human(file: &str, r: &Reference, m: &Matrices, modes: &[Mode]) -> String {
         );
     }
     for ((key, matrix), (_, note)) in m.named().into_iter().zip(MATRIX_NOTES) {
-        let _ = writeln!(out, "\n{key} ({}x{}): {note}", matrix.nrows(), matrix.ncols());
+        let _ = writeln!(
+            out,
+            "\n{key} ({}x{}): {note}",
+            matrix.nrows(),
+            matrix.ncols()
+        );
         write_rows(&mut out, matrix);
     }
     for (key, pair) in m.named_factors() {
-        let _ = writeln!(out, "\nuncertainty.{key}.left ({}x{})", pair.left.nrows(), pair.left.ncols());
+        let _ = writeln!(
+            out,
+            "\nuncertainty.{key}.left ({}x{})",
+            pair.left.nrows(),
+            pair.left.ncols()
+        );
         write_rows(&mut out, &pair.left);
-        let _ = writeln!(out, "\nuncertainty.{key}.right ({}x{})", pair.right.nrows(), pair.right.ncols());
+        let _ = writeln!(
+            out,
+            "\nuncertainty.{key}.right ({}x{})",
+            pair.right.nrows(),
+            pair.right.ncols()
+        );
         write_rows(&mut out, &pair.right);
     }
     let _ = writeln!(out, "\nopen-loop modes (eigenvalues of A_p):");
@@ -180,18 +205,33 @@ fn human(file: &str, r: &Reference, m: &Matrices, modes: &[Mode]) -> String {
         let (zeta, eig) = if mode.rigid {
             ("rigid".to_string(), "0, 0 (rigid-body mode)".to_string())
         } else if l1.im != 0.0 {
-            (format!("{:.5}", mode.damping_ratio), format!("{:.6} +- {:.6}i", l1.re, l1.im))
+            (
+                format!("{:.5}", mode.damping_ratio),
+                format!("{:.6} +- {:.6}i", l1.re, l1.im),
+            )
         } else {
-            (format!("{:.5}", mode.damping_ratio), format!("{:.6}, {:.6}", l1.re, l2.re))
+            (
+                format!("{:.5}", mode.damping_ratio),
+                format!("{:.6}, {:.6}", l1.re, l2.re),
+            )
         };
-        let _ = writeln!(out, "  {:<4}   {:<10.6}  {:<9}  {eig}", i + 1, mode.frequency_hz, zeta);
+        let _ = writeln!(
+            out,
+            "  {:<4}   {:<10.6}  {:<9}  {eig}",
+            i + 1,
+            mode.frequency_hz,
+            zeta
+        );
     }
     out
 }
 
 fn write_rows(out: &mut String, m: &DMatrix<f64>) {
     for row in m.row_iter() {
-        let cells: Vec<String> = row.iter().map(|x| format!("{:>12}", format!("{x:.4e}"))).collect();
+        let cells: Vec<String> = row
+            .iter()
+            .map(|x| format!("{:>12}", format!("{x:.4e}")))
+            .collect();
         let _ = writeln!(out, " {}", cells.join(""));
     }
 }

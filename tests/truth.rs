@@ -17,7 +17,9 @@ const BOUND: f64 = 1e-6;
 /// Worst relative difference per matrix between the reference and the truth linearization.
 fn compare(config: &Config) -> Vec<(&'static str, f64)> {
     let reference = Matrices::from_reference(&Reference::new(config.clone()).unwrap());
-    let truth = TruthModel::new(config.clone()).unwrap().linearize(Vector3::zeros());
+    let truth = TruthModel::new(config.clone())
+        .unwrap()
+        .linearize(Vector3::zeros());
     let named = reference.named();
     truth
         .named()
@@ -37,20 +39,35 @@ fn truth_linearization_matches_the_reference_on_every_spec() {
         println!("{}:", path.file_name().unwrap().to_string_lossy());
         for (key, rel) in compare(&config) {
             println!("  {key:<16} worst relative difference {rel:.3e}");
-            if !(rel < BOUND) {
+            if rel.is_nan() || rel >= BOUND {
                 failures.push(format!("{}: {key}: {rel:e}", path.display()));
             }
         }
     }
-    assert!(failures.is_empty(), "truth and reference disagree: {failures:#?}");
+    assert!(
+        failures.is_empty(),
+        "truth and reference disagree: {failures:#?}"
+    );
 }
 
 #[test]
 fn every_matrix_is_compared() {
     let config = common::config_of(&common::spec_paths()[0]);
     let keys: Vec<&str> = compare(&config).into_iter().map(|(k, _)| k).collect();
-    for key in ["position_sensor", "accel_sensor", "accel_base", "a", "b1", "b2", "c", "d1", "d2",
-                "c_sensor", "d1_sensor", "d2_sensor"] {
+    for key in [
+        "position_sensor",
+        "accel_sensor",
+        "accel_base",
+        "a",
+        "b1",
+        "b2",
+        "c",
+        "d1",
+        "d2",
+        "c_sensor",
+        "d1_sensor",
+        "d2_sensor",
+    ] {
         assert!(keys.contains(&key), "{key} is not compared");
     }
 }

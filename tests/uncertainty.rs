@@ -22,7 +22,11 @@ fn matrices(config: &Config) -> Matrices {
 /// d/dp of a matrix-valued function at p = 0, by [`jacobian`] of its column-major entries.
 fn derivative(f: impl Fn(f64) -> DMatrix<f64>, h: f64) -> DMatrix<f64> {
     let shape = f(0.0).shape();
-    let j = jacobian(|x| DVector::from_column_slice(f(x[0]).as_slice()), &DVector::zeros(1), h);
+    let j = jacobian(
+        |x| DVector::from_column_slice(f(x[0]).as_slice()),
+        &DVector::zeros(1),
+        h,
+    );
     DMatrix::from_column_slice(shape.0, shape.1, j.as_slice())
 }
 
@@ -43,12 +47,29 @@ fn check(config: &Config) -> Vec<(&'static str, f64)> {
     let m0 = matrices(config);
     let mut out = Vec::new();
     if let Some(i) = config.uncertain_umbilical {
-        let (k, c) = (m0.uncertainty.stiffness.as_ref().unwrap(), m0.uncertainty.damping.as_ref().unwrap());
+        let (k, c) = (
+            m0.uncertainty.stiffness.as_ref().unwrap(),
+            m0.uncertainty.damping.as_ref().unwrap(),
+        );
         let (mut worst_k, mut worst_c) = (0.0f64, 0.0f64);
         for (r, s) in (0..3).flat_map(|r| (0..3).map(move |s| (r, s))) {
             let e = unit(r, s);
-            let dk = derivative(|p| { let mut c = config.clone(); c.umbilicals[i].stiffness += e * p; matrices(&c).a }, 1e-3);
-            let dc = derivative(|p| { let mut c = config.clone(); c.umbilicals[i].damping += e * p; matrices(&c).a }, 1e-3);
+            let dk = derivative(
+                |p| {
+                    let mut c = config.clone();
+                    c.umbilicals[i].stiffness += e * p;
+                    matrices(&c).a
+                },
+                1e-3,
+            );
+            let dc = derivative(
+                |p| {
+                    let mut c = config.clone();
+                    c.umbilicals[i].damping += e * p;
+                    matrices(&c).a
+                },
+                1e-3,
+            );
             let ek = DMatrix::from_column_slice(3, 3, e.as_slice());
             worst_k = worst_k.max(common::relative(&(&k.left * &ek * &k.right), &dk));
             worst_c = worst_c.max(common::relative(&(&c.left * &ek * &c.right), &dc));
@@ -61,7 +82,10 @@ fn check(config: &Config) -> Vec<(&'static str, f64)> {
     out.push(("cg", common::relative(&(&cg.left * &cg.right), &da)));
     let cgi = &m0.uncertainty.cg_input;
     let db2 = derivative(|d| matrices(&with_cg_scale(config, d)).b2, 1e-3);
-    out.push(("cg_input", common::relative(&(&cgi.left * &cgi.right), &db2)));
+    out.push((
+        "cg_input",
+        common::relative(&(&cgi.left * &cgi.right), &db2),
+    ));
     out
 }
 
@@ -72,7 +96,7 @@ fn factors_match_finite_differences_on_every_spec() {
         println!("{}:", path.file_name().unwrap().to_string_lossy());
         for (key, rel) in check(&common::config_of(&path)) {
             println!("  uncertainty.{key:<10} worst relative difference {rel:.3e}");
-            if !(rel < BOUND) {
+            if rel.is_nan() || rel >= BOUND {
                 failures.push(format!("{}: {key}: {rel:e}", path.display()));
             }
         }
@@ -87,7 +111,12 @@ fn cg_factor_matches_the_truth_model() {
     for path in common::spec_paths() {
         let config = common::config_of(&path);
         let m0 = matrices(&config);
-        let truth_a = |d: f64| TruthModel::new(with_cg_scale(&config, d)).unwrap().linearize(Vector3::zeros()).a;
+        let truth_a = |d: f64| {
+            TruthModel::new(with_cg_scale(&config, d))
+                .unwrap()
+                .linearize(Vector3::zeros())
+                .a
+        };
         let da = derivative(truth_a, 1e-2);
         let cg = &m0.uncertainty.cg;
         let rel = common::relative(&(&cg.left * &cg.right), &da);
@@ -100,14 +129,22 @@ fn cg_factor_matches_the_truth_model() {
 /// alone, is not the derivative; the stacked factor is.
 #[test]
 fn printed_eq_93_is_off_with_two_umbilicals() {
-    let config = common::config_of(&common::spec_paths().into_iter().find(|p| p.ends_with("glimit.toml")).unwrap());
+    let config = common::config_of(
+        &common::spec_paths()
+            .into_iter()
+            .find(|p| p.ends_with("glimit.toml"))
+            .unwrap(),
+    );
     assert_eq!(config.umbilical_count(), 2);
     let cg = matrices(&config).uncertainty.cg;
     let first_only = cg.left.columns(0, 3) * cg.right.rows(0, 3);
     let da = derivative(|d| matrices(&with_cg_scale(&config, d)).a, 1e-3);
     let rel = common::relative(&first_only, &da);
     println!("eq. 93 as printed: {rel:.3}");
-    assert!(rel > 0.1, "the one-umbilical form should miss the second umbilical: {rel}");
+    assert!(
+        rel > 0.1,
+        "the one-umbilical form should miss the second umbilical: {rel}"
+    );
 }
 
 proptest! {

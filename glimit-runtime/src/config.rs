@@ -54,7 +54,9 @@ impl RigidBody {
             return Err(ModelError::NonPositiveMass(self.mass));
         }
         if !self.cm.iter().all(|x| x.is_finite()) {
-            return Err(ModelError::NonFinite { what: "the centre of mass" });
+            return Err(ModelError::NonFinite {
+                what: "the centre of mass",
+            });
         }
         validate_inertia(&self.inertia)
     }
@@ -63,7 +65,9 @@ impl RigidBody {
 /// Checks that an inertia matrix is finite, symmetric (to 1e-12 relative) and positive definite.
 pub fn validate_inertia(inertia: &Matrix3<f64>) -> Result<(), ModelError> {
     if !inertia.iter().all(|x| x.is_finite()) {
-        return Err(ModelError::NonFinite { what: "the inertia" });
+        return Err(ModelError::NonFinite {
+            what: "the inertia",
+        });
     }
     let scale = inertia.amax();
     if (inertia - inertia.transpose()).amax() > 1e-12 * scale {
@@ -144,29 +148,43 @@ impl Config {
         }
         let finite = |v: &Vector3<f64>| v.iter().all(|x| x.is_finite());
         if !finite(&self.disturbance) {
-            return Err(ModelError::NonFinite { what: "the disturbance point" });
+            return Err(ModelError::NonFinite {
+                what: "the disturbance point",
+            });
         }
         for m in &self.modules {
             if !(m.sin.is_finite() && m.cos.is_finite()) {
-                return Err(ModelError::NonFinite { what: "a module azimuth" });
+                return Err(ModelError::NonFinite {
+                    what: "a module azimuth",
+                });
             }
             if !(finite(&m.actuator) && finite(&m.accelerometer) && finite(&m.position_sensor)) {
-                return Err(ModelError::NonFinite { what: "a module point" });
+                return Err(ModelError::NonFinite {
+                    what: "a module point",
+                });
             }
         }
         for u in &self.umbilicals {
             if !finite(&u.attach) {
-                return Err(ModelError::NonFinite { what: "an umbilical attach point" });
+                return Err(ModelError::NonFinite {
+                    what: "an umbilical attach point",
+                });
             }
-            if !(u.stiffness.iter().all(|x| x.is_finite()) && u.damping.iter().all(|x| x.is_finite()))
+            if !(u.stiffness.iter().all(|x| x.is_finite())
+                && u.damping.iter().all(|x| x.is_finite()))
             {
-                return Err(ModelError::NonFinite { what: "an umbilical coefficient" });
+                return Err(ModelError::NonFinite {
+                    what: "an umbilical coefficient",
+                });
             }
         }
         if let Some(i) = self.uncertain_umbilical
             && i >= self.umbilicals.len()
         {
-            return Err(ModelError::NoSuchUmbilical { index: i + 1, count: self.umbilicals.len() });
+            return Err(ModelError::NoSuchUmbilical {
+                index: i + 1,
+                count: self.umbilicals.len(),
+            });
         }
         Ok(())
     }
@@ -202,7 +220,10 @@ mod tests {
         ]);
         assert_eq!(c.mass, 2.0);
         assert_eq!(c.cm, Vector3::zeros());
-        assert_eq!(c.inertia, Matrix3::from_diagonal(&Vector3::new(0.0, 2.0, 2.0)));
+        assert_eq!(
+            c.inertia,
+            Matrix3::from_diagonal(&Vector3::new(0.0, 2.0, 2.0))
+        );
     }
 
     #[test]
@@ -215,7 +236,10 @@ mod tests {
 
     #[test]
     fn validation_catches_bad_bodies() {
-        assert_eq!(body(-1.0, [0.0; 3], [1.0; 3]).validate(), Err(ModelError::NonPositiveMass(-1.0)));
+        assert_eq!(
+            body(-1.0, [0.0; 3], [1.0; 3]).validate(),
+            Err(ModelError::NonPositiveMass(-1.0))
+        );
         assert_eq!(
             body(1.0, [0.0; 3], [1.0, -1.0, 1.0]).validate(),
             Err(ModelError::InertiaNotPositiveDefinite)
@@ -224,7 +248,12 @@ mod tests {
         b.inertia[(0, 1)] = 0.5;
         assert_eq!(b.validate(), Err(ModelError::InertiaNotSymmetric));
         b.inertia[(0, 1)] = f64::NAN;
-        assert_eq!(b.validate(), Err(ModelError::NonFinite { what: "the inertia" }));
+        assert_eq!(
+            b.validate(),
+            Err(ModelError::NonFinite {
+                what: "the inertia"
+            })
+        );
         assert_eq!(body(1.0, [0.0; 3], [1.0; 3]).validate(), Ok(()));
     }
 }

@@ -3,7 +3,7 @@
 //! The linearized six-DOF equations of motion of an active vibration-isolation platform, as
 //! derived in the NASA technical memorandum *Equations of Motion for the g-LIMIT
 //! Microgravity Vibration Isolation System*: the types and the [`IsolatorModel`] trait that
-//! generated code implements, a plain [reference evaluator](reference), an independent
+//! generated code implements, a plain [reference evaluator](mod@reference), an independent
 //! nonlinear [truth model](truth) with a numerical linearization, and the
 //! [spec reader](spec) shared with the derive macro.
 //!

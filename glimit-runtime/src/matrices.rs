@@ -77,7 +77,10 @@ where
     C2: Dim,
     S2: RawStorage<T, R2, C2>,
 {
-    FactorPair { left: dynamic(left), right: dynamic(right) }
+    FactorPair {
+        left: dynamic(left),
+        right: dynamic(right),
+    }
 }
 
 impl Matrices {
@@ -89,7 +92,10 @@ impl Matrices {
             f(&mut m);
             m
         };
-        let mut cg = FactorPair { left: DMatrix::zeros(12, 3 * u), right: DMatrix::zeros(3 * u, 12) };
+        let mut cg = FactorPair {
+            left: DMatrix::zeros(12, 3 * u),
+            right: DMatrix::zeros(3 * u, 12),
+        };
         r.fill_cg_uncertainty(&mut cg.left, &mut cg.right);
         let mut cg_input_right = DMatrix::zeros(6, 2 * n);
         r.fill_cg_input_right(&mut cg_input_right);
@@ -115,7 +121,10 @@ impl Matrices {
                 stiffness: r.stiffness_uncertainty().map(|(l, rr)| pair(&l, &rr)),
                 damping: r.damping_uncertainty().map(|(l, rr)| pair(&l, &rr)),
                 cg,
-                cg_input: FactorPair { left: dynamic(&r.cg_input_left()), right: cg_input_right },
+                cg_input: FactorPair {
+                    left: dynamic(&r.cg_input_left()),
+                    right: cg_input_right,
+                },
             },
         }
     }

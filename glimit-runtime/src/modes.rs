@@ -42,7 +42,11 @@ pub fn modes(a: &SMatrix<f64, 12, 12>) -> Result<Vec<Mode>, ModesError> {
     }
     let schur = Schur::try_new(*a, f64::EPSILON, 100_000).ok_or(ModesError::NoConvergence)?;
     let eig = schur.complex_eigenvalues();
-    let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    let scale = eig
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
     let zero = 1e-7 * scale;
     let mut complex: Vec<Complex<f64>> = Vec::new();
     let mut real: Vec<f64> = Vec::new();
@@ -71,7 +75,11 @@ pub fn modes(a: &SMatrix<f64, 12, 12>) -> Result<Vec<Mode>, ModesError> {
         let wn = libm::sqrt((l1 * l2).abs());
         out.push(Mode {
             frequency_hz: wn / core::f64::consts::TAU,
-            damping_ratio: if wn > 0.0 { -(l1 + l2) / (2.0 * wn) } else { f64::NAN },
+            damping_ratio: if wn > 0.0 {
+                -(l1 + l2) / (2.0 * wn)
+            } else {
+                f64::NAN
+            },
             eigenvalues: [Complex::new(l1, 0.0), Complex::new(l2, 0.0)],
             rigid,
         });
@@ -88,7 +96,8 @@ mod tests {
     /// Six decoupled oscillators x'' + 2 zeta w x' + w^2 x = 0.
     fn oscillators(w: [f64; 6], zeta: [f64; 6]) -> SMatrix<f64, 12, 12> {
         let mut a = SMatrix::<f64, 12, 12>::zeros();
-        a.fixed_view_mut::<6, 6>(0, 6).copy_from(&Matrix6::identity());
+        a.fixed_view_mut::<6, 6>(0, 6)
+            .copy_from(&Matrix6::identity());
         for i in 0..6 {
             a[(6 + i, i)] = -w[i] * w[i];
             a[(6 + i, 6 + i)] = -2.0 * zeta[i] * w[i];
@@ -111,7 +120,10 @@ mod tests {
 
     #[test]
     fn a_free_direction_is_a_rigid_mode() {
-        let mut a = oscillators([0.0, 2.0, 3.0, 5.0, 8.0, 13.0], [0.0, 0.1, 0.1, 0.1, 0.1, 0.1]);
+        let mut a = oscillators(
+            [0.0, 2.0, 3.0, 5.0, 8.0, 13.0],
+            [0.0, 0.1, 0.1, 0.1, 0.1, 0.1],
+        );
         a[(6, 6)] = 0.0;
         let m = modes(&a).unwrap();
         assert!(m[0].rigid && m[0].frequency_hz == 0.0);

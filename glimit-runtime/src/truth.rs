@@ -151,7 +151,10 @@ impl TruthModel {
             .inertia
             .try_inverse()
             .ok_or(ModelError::InertiaNotPositiveDefinite)?;
-        Ok(TruthModel { config, inertia_inverse })
+        Ok(TruthModel {
+            config,
+            inertia_inverse,
+        })
     }
 
     /// The configuration.
@@ -296,9 +299,14 @@ impl TruthModel {
         let c0 = Rotation3::new(theta).into_inner();
         let x0 = DVector::zeros(18 + 2 * n);
         let j = jacobian(|x| self.evaluate(&c0, x), &x0, 1e-3);
-        let block = |r: usize, c: usize, nr: usize, nc: usize| j.view((r, c), (nr, nc)).into_owned();
+        let block =
+            |r: usize, c: usize, nr: usize, nc: usize| j.view((r, c), (nr, nc)).into_owned();
         let (ny, ns) = (2 * n + 6, 4 * n);
-        let k = jacobian(|x| self.kinematic_readings(&c0, x), &DVector::zeros(9), 1e-3);
+        let k = jacobian(
+            |x| self.kinematic_readings(&c0, x),
+            &DVector::zeros(9),
+            1e-3,
+        );
         Linearization {
             position_sensor: block(12, 0, 2 * n, 6),
             accel_sensor: k.view((0, 0), (2 * n, 6)).into_owned(),
@@ -345,10 +353,12 @@ mod tests {
 
     #[test]
     fn jacobian_of_a_smooth_map_is_accurate() {
-        let f = |x: &DVector<f64>| DVector::from_vec(alloc::vec![libm::sin(x[0]) * x[1], x[1] * x[1]]);
+        let f =
+            |x: &DVector<f64>| DVector::from_vec(alloc::vec![libm::sin(x[0]) * x[1], x[1] * x[1]]);
         let x0 = DVector::from_vec(alloc::vec![0.3, 2.0]);
         let j = jacobian(f, &x0, 1e-3);
-        let exact = DMatrix::from_row_slice(2, 2, &[libm::cos(0.3) * 2.0, libm::sin(0.3), 0.0, 4.0]);
+        let exact =
+            DMatrix::from_row_slice(2, 2, &[libm::cos(0.3) * 2.0, libm::sin(0.3), 0.0, 4.0]);
         assert!((j - exact).amax() < 1e-11);
     }
 }

@@ -68,8 +68,13 @@ fn module() -> impl Strategy<Value = Module> {
 }
 
 fn umbilical() -> impl Strategy<Value = Umbilical> {
-    (vec3(0.4), coefficient(40.0), coefficient(1.0))
-        .prop_map(|(attach, stiffness, damping)| Umbilical { attach, stiffness, damping })
+    (vec3(0.4), coefficient(40.0), coefficient(1.0)).prop_map(|(attach, stiffness, damping)| {
+        Umbilical {
+            attach,
+            stiffness,
+            damping,
+        }
+    })
 }
 
 /// Random valid configurations: 1..=5 modules, 0..=4 umbilicals.
@@ -84,7 +89,11 @@ pub fn config() -> impl Strategy<Value = Config> {
     )
         .prop_flat_map(|(mass, cm, inertia, disturbance, modules, umbilicals)| {
             let u = umbilicals.len();
-            let uncertain = if u == 0 { Just(None).boxed() } else { prop::option::of(0..u).boxed() };
+            let uncertain = if u == 0 {
+                Just(None).boxed()
+            } else {
+                prop::option::of(0..u).boxed()
+            };
             uncertain.prop_map(move |uncertain_umbilical| Config {
                 name: "random".into(),
                 body: RigidBody { mass, cm, inertia },

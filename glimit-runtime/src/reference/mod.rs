@@ -16,8 +16,8 @@ mod typed;
 pub use typed::ReferenceModel;
 
 use nalgebra::{
-    Dim, Matrix, Matrix2x3, Matrix2x6, Matrix3, Matrix3x6, Matrix6, Matrix6x2, Matrix6x3,
-    SMatrix, StorageMut, Vector3,
+    Dim, Matrix, Matrix2x3, Matrix2x6, Matrix3, Matrix3x6, Matrix6, Matrix6x2, Matrix6x3, SMatrix,
+    StorageMut, Vector3,
 };
 
 use crate::config::Config;
@@ -51,14 +51,19 @@ impl Reference {
     /// A reference evaluator for a validated configuration.
     pub fn new(config: Config) -> Result<Self, ModelError> {
         config.validate()?;
-        Ok(Reference { config, theta: Vector3::zeros() })
+        Ok(Reference {
+            config,
+            theta: Vector3::zeros(),
+        })
     }
 
     /// The same model with the TM's attitude terms evaluated at `theta` (rad), literally as
     /// the TM writes them; see the type's docs and errata E13.
     pub fn at_attitude(mut self, theta: Vector3<f64>) -> Result<Self, ModelError> {
         if !theta.iter().all(|x| x.is_finite()) {
-            return Err(ModelError::NonFinite { what: "the attitude theta" });
+            return Err(ModelError::NonFinite {
+                what: "the attitude theta",
+            });
         }
         self.theta = theta;
         Ok(self)
@@ -91,7 +96,11 @@ impl Reference {
     /// I_M^-1, the inverse of the inertia about the CM.
     pub fn inertia_inverse(&self) -> Matrix3<f64> {
         // Validated positive definite in `new`, so the inverse exists.
-        self.config.body.inertia.try_inverse().unwrap_or_else(|| Matrix3::from_element(f64::NAN))
+        self.config
+            .body
+            .inertia
+            .try_inverse()
+            .unwrap_or_else(|| Matrix3::from_element(f64::NAN))
     }
 
     /// P_i = [I_3, -r~_ui] (eq. 31): X to the deformation of umbilical i.
@@ -103,9 +112,12 @@ impl Reference {
     pub fn mass_matrix(&self) -> Matrix6<f64> {
         let m = self.config.body.mass;
         let mut mx = Matrix6::zeros();
-        mx.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::identity() * m));
-        mx.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&self.r_c()) * m));
-        mx.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.config.body.inertia);
+        mx.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Matrix3::identity() * m));
+        mx.fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&(-skew(&self.r_c()) * m));
+        mx.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&self.config.body.inertia);
         mx
     }
 
@@ -115,7 +127,8 @@ impl Reference {
         let mut inv = Matrix6::zeros();
         inv.fixed_view_mut::<3, 3>(0, 0)
             .copy_from(&(Matrix3::identity() / self.config.body.mass));
-        inv.fixed_view_mut::<3, 3>(0, 3).copy_from(&(skew(&self.r_c()) * i_inv));
+        inv.fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&(skew(&self.r_c()) * i_inv));
         inv.fixed_view_mut::<3, 3>(3, 3).copy_from(&i_inv);
         inv
     }
@@ -128,7 +141,8 @@ impl Reference {
             let gp = coefficient(i) * self.umbilical_deformation(i);
             let mut term = Matrix6::zeros();
             term.fixed_view_mut::<3, 6>(0, 0).copy_from(&gp);
-            term.fixed_view_mut::<3, 6>(3, 0).copy_from(&(skew(&(u.attach - r_c)) * gp));
+            term.fixed_view_mut::<3, 6>(3, 0)
+                .copy_from(&(skew(&(u.attach - r_c)) * gp));
             acc + term
         })
     }
@@ -156,7 +170,8 @@ impl Reference {
     /// A_p of eq. (76): [[0, I], [-M_X^-1 K_X, -M_X^-1 C_X]].
     pub fn a(&self) -> Matrix12 {
         let mut a = Matrix12::zeros();
-        a.fixed_view_mut::<6, 6>(0, 6).copy_from(&Matrix6::identity());
+        a.fixed_view_mut::<6, 6>(0, 6)
+            .copy_from(&Matrix6::identity());
         a.fixed_view_mut::<6, 6>(6, 0).copy_from(&-self.minv_k());
         a.fixed_view_mut::<6, 6>(6, 6).copy_from(&-self.minv_c());
         a
@@ -175,17 +190,23 @@ impl Reference {
             .copy_from(&(Matrix3::identity() + skew(&self.theta)));
         direct
             .fixed_view_mut::<3, 3>(3, 0)
-            .copy_from(&attitude_skew(&(self.config.disturbance - self.r_c()), &self.theta));
+            .copy_from(&attitude_skew(
+                &(self.config.disturbance - self.r_c()),
+                &self.theta,
+            ));
         let mut lower = Matrix6::zeros();
         lower.fixed_view_mut::<6, 3>(0, 0).copy_from(&(-inv * base));
-        lower.fixed_view_mut::<6, 3>(0, 3).copy_from(&(inv * direct));
+        lower
+            .fixed_view_mut::<6, 3>(0, 3)
+            .copy_from(&(inv * direct));
         lower
     }
 
     /// B_1p (12x6, errata E1).
     pub fn b1(&self) -> Matrix12x6 {
         let mut b1 = Matrix12x6::zeros();
-        b1.fixed_view_mut::<6, 6>(6, 0).copy_from(&self.disturbance_acceleration());
+        b1.fixed_view_mut::<6, 6>(6, 0)
+            .copy_from(&self.disturbance_acceleration());
         b1
     }
 
@@ -212,21 +233,24 @@ impl Reference {
     /// Rows 2m, 2m+1 of T_X^P (eq. 74): S C_m^T [I, -r~_pm].
     pub fn position_rows(&self, m: usize) -> Matrix2x6<f64> {
         let module = &self.config.modules[m];
-        axis_selector::<f64>() * module.rotation().transpose()
+        axis_selector::<f64>()
+            * module.rotation().transpose()
             * rigid_point_map(&module.position_sensor)
     }
 
     /// Rows 2m, 2m+1 of T_X^A (eq. 69): S C_m^T [I, -r~_am].
     pub fn accel_rows(&self, m: usize) -> Matrix2x6<f64> {
         let module = &self.config.modules[m];
-        axis_selector::<f64>() * module.rotation().transpose()
+        axis_selector::<f64>()
+            * module.rotation().transpose()
             * rigid_point_map(&module.accelerometer)
     }
 
     /// Rows 2m, 2m+1 of A_1 (eq. 69): S C_m^T (I - theta~).
     pub fn accel_base_rows(&self, m: usize) -> Matrix2x3<f64> {
         let module = &self.config.modules[m];
-        axis_selector::<f64>() * module.rotation().transpose()
+        axis_selector::<f64>()
+            * module.rotation().transpose()
             * (Matrix3::identity() - skew(&self.theta))
     }
 
@@ -236,7 +260,8 @@ impl Reference {
         out: &mut Matrix<f64, R, C, S>,
     ) {
         for m in 0..self.module_count() {
-            out.fixed_view_mut::<2, 6>(2 * m, 0).copy_from(&self.position_rows(m));
+            out.fixed_view_mut::<2, 6>(2 * m, 0)
+                .copy_from(&self.position_rows(m));
         }
     }
 
@@ -246,7 +271,8 @@ impl Reference {
         out: &mut Matrix<f64, R, C, S>,
     ) {
         for m in 0..self.module_count() {
-            out.fixed_view_mut::<2, 6>(2 * m, 0).copy_from(&self.accel_rows(m));
+            out.fixed_view_mut::<2, 6>(2 * m, 0)
+                .copy_from(&self.accel_rows(m));
         }
     }
 
@@ -256,12 +282,16 @@ impl Reference {
         out: &mut Matrix<f64, R, C, S>,
     ) {
         for m in 0..self.module_count() {
-            out.fixed_view_mut::<2, 3>(2 * m, 0).copy_from(&self.accel_base_rows(m));
+            out.fixed_view_mut::<2, 3>(2 * m, 0)
+                .copy_from(&self.accel_base_rows(m));
         }
     }
 
     /// Writes B_2p (12 x 2N) of eq. (76): [0; M_X^-1 [F columns]] U_T.
-    pub fn fill_b2<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(&self, out: &mut Matrix<f64, R, C, S>) {
+    pub fn fill_b2<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+        &self,
+        out: &mut Matrix<f64, R, C, S>,
+    ) {
         out.fill(0.0);
         for m in 0..self.module_count() {
             out.fixed_view_mut::<6, 2>(6, 2 * m)
@@ -274,21 +304,31 @@ impl Reference {
         out.fill(0.0);
         let rows = 2 * self.module_count();
         for m in 0..self.module_count() {
-            out.fixed_view_mut::<2, 6>(2 * m, 0).copy_from(&self.position_rows(m));
+            out.fixed_view_mut::<2, 6>(2 * m, 0)
+                .copy_from(&self.position_rows(m));
         }
-        out.fixed_view_mut::<6, 6>(rows, 0).copy_from(&-self.minv_k());
-        out.fixed_view_mut::<6, 6>(rows, 6).copy_from(&-self.minv_c());
+        out.fixed_view_mut::<6, 6>(rows, 0)
+            .copy_from(&-self.minv_k());
+        out.fixed_view_mut::<6, 6>(rows, 6)
+            .copy_from(&-self.minv_c());
     }
 
     /// Writes D_1p ((2N+6) x 6): [0; lower B_1p] (errata E1, E2).
-    pub fn fill_d1<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(&self, out: &mut Matrix<f64, R, C, S>) {
+    pub fn fill_d1<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+        &self,
+        out: &mut Matrix<f64, R, C, S>,
+    ) {
         out.fill(0.0);
         let rows = 2 * self.module_count();
-        out.fixed_view_mut::<6, 6>(rows, 0).copy_from(&self.disturbance_acceleration());
+        out.fixed_view_mut::<6, 6>(rows, 0)
+            .copy_from(&self.disturbance_acceleration());
     }
 
     /// Writes D_2p ((2N+6) x 2N): [0; lower B_2p] (errata E2).
-    pub fn fill_d2<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(&self, out: &mut Matrix<f64, R, C, S>) {
+    pub fn fill_d2<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+        &self,
+        out: &mut Matrix<f64, R, C, S>,
+    ) {
         out.fill(0.0);
         let rows = 2 * self.module_count();
         for m in 0..self.module_count() {
@@ -308,9 +348,12 @@ impl Reference {
         out.fill(0.0);
         for m in 0..n {
             let ta = self.accel_rows(m);
-            out.fixed_view_mut::<2, 6>(2 * m, 0).copy_from(&self.position_rows(m));
-            out.fixed_view_mut::<2, 6>(2 * n + 2 * m, 0).copy_from(&(-ta * minv_k));
-            out.fixed_view_mut::<2, 6>(2 * n + 2 * m, 6).copy_from(&(-ta * minv_c));
+            out.fixed_view_mut::<2, 6>(2 * m, 0)
+                .copy_from(&self.position_rows(m));
+            out.fixed_view_mut::<2, 6>(2 * n + 2 * m, 0)
+                .copy_from(&(-ta * minv_k));
+            out.fixed_view_mut::<2, 6>(2 * n + 2 * m, 6)
+                .copy_from(&(-ta * minv_c));
         }
     }
 
@@ -326,7 +369,8 @@ impl Reference {
             let mut rows = self.accel_rows(m) * lower;
             let mut base = rows.fixed_view_mut::<2, 3>(0, 0);
             base += self.accel_base_rows(m);
-            out.fixed_view_mut::<2, 6>(2 * n + 2 * m, 0).copy_from(&rows);
+            out.fixed_view_mut::<2, 6>(2 * n + 2 * m, 0)
+                .copy_from(&rows);
         }
     }
 
@@ -350,11 +394,13 @@ impl Reference {
     /// [0_6x3; -M_X^-1 [I; (r~_Fu)_0]] for the uncertain umbilical.
     fn umbilical_left(&self, i: usize) -> Matrix12x3 {
         let mut arm = Matrix6x3::zeros();
-        arm.fixed_view_mut::<3, 3>(0, 0).copy_from(&Matrix3::identity());
+        arm.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&Matrix3::identity());
         arm.fixed_view_mut::<3, 3>(3, 0)
             .copy_from(&skew(&(self.config.umbilicals[i].attach - self.r_c())));
         let mut left = Matrix12x3::zeros();
-        left.fixed_view_mut::<6, 3>(6, 0).copy_from(&(-self.mass_matrix_inverse() * arm));
+        left.fixed_view_mut::<6, 3>(6, 0)
+            .copy_from(&(-self.mass_matrix_inverse() * arm));
         left
     }
 
@@ -362,7 +408,9 @@ impl Reference {
     pub fn stiffness_uncertainty(&self) -> Option<(Matrix12x3, Matrix3x12)> {
         let i = self.config.uncertain_umbilical?;
         let mut right = Matrix3x12::zeros();
-        right.fixed_view_mut::<3, 6>(0, 0).copy_from(&self.umbilical_deformation(i));
+        right
+            .fixed_view_mut::<3, 6>(0, 0)
+            .copy_from(&self.umbilical_deformation(i));
         Some((self.umbilical_left(i), right))
     }
 
@@ -370,7 +418,9 @@ impl Reference {
     pub fn damping_uncertainty(&self) -> Option<(Matrix12x3, Matrix3x12)> {
         let i = self.config.uncertain_umbilical?;
         let mut right = Matrix3x12::zeros();
-        right.fixed_view_mut::<3, 6>(0, 6).copy_from(&self.umbilical_deformation(i));
+        right
+            .fixed_view_mut::<3, 6>(0, 6)
+            .copy_from(&self.umbilical_deformation(i));
         Some((self.umbilical_left(i), right))
     }
 
@@ -396,8 +446,12 @@ impl Reference {
             left.fixed_view_mut::<3, 3>(6, 3 * i).copy_from(&-top);
             left.fixed_view_mut::<3, 3>(9, 3 * i).copy_from(&-bottom);
             let p = self.umbilical_deformation(i);
-            right.fixed_view_mut::<3, 6>(3 * i, 0).copy_from(&(u.stiffness * p));
-            right.fixed_view_mut::<3, 6>(3 * i, 6).copy_from(&(u.damping * p));
+            right
+                .fixed_view_mut::<3, 6>(3 * i, 0)
+                .copy_from(&(u.stiffness * p));
+            right
+                .fixed_view_mut::<3, 6>(3 * i, 6)
+                .copy_from(&(u.damping * p));
         }
     }
 
@@ -406,7 +460,8 @@ impl Reference {
     pub fn cg_input_left(&self) -> Matrix12x6 {
         let i_inv = self.inertia_inverse();
         let mut left = Matrix12x6::zeros();
-        left.fixed_view_mut::<3, 3>(6, 0).copy_from(&(skew(&self.r_c()) * i_inv));
+        left.fixed_view_mut::<3, 3>(6, 0)
+            .copy_from(&(skew(&self.r_c()) * i_inv));
         left.fixed_view_mut::<3, 3>(9, 3)
             .copy_from(&(-i_inv * attitude_skew(&self.r_c(), &self.theta)));
         left
@@ -432,7 +487,8 @@ impl Reference {
 /// [I_3, -r~] (eqs. 31, 67, 72): X to the small displacement of the platform point r.
 pub fn rigid_point_map(r: &Vector3<f64>) -> Matrix3x6<f64> {
     let mut p = Matrix3x6::zeros();
-    p.fixed_view_mut::<3, 3>(0, 0).copy_from(&Matrix3::identity());
+    p.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&Matrix3::identity());
     p.fixed_view_mut::<3, 3>(0, 3).copy_from(&-skew(r));
     p
 }

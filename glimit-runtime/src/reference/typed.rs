@@ -23,7 +23,10 @@ impl<const NU: usize, const NY: usize, const NS: usize, const NG: usize>
         if NU == 2 * n && NY == 2 * n + 6 && NS == 4 * n && NG == 3 * u {
             Ok(ReferenceModel { reference })
         } else {
-            Err(ModelError::Dimensions { modules: n, umbilicals: u })
+            Err(ModelError::Dimensions {
+                modules: n,
+                umbilicals: u,
+            })
         }
     }
 
@@ -99,8 +102,11 @@ impl<const NU: usize, const NY: usize, const NS: usize, const NG: usize>
 
     fn sensor_output(&self) -> SensorOutput<f64, NU, NS> {
         let r = &self.reference;
-        let mut out =
-            SensorOutput { c: SMatrix::zeros(), d1: SMatrix::zeros(), d2: SMatrix::zeros() };
+        let mut out = SensorOutput {
+            c: SMatrix::zeros(),
+            d1: SMatrix::zeros(),
+            d2: SMatrix::zeros(),
+        };
         r.fill_c_sensor(&mut out.c);
         r.fill_d1_sensor(&mut out.d1);
         r.fill_d2_sensor(&mut out.d2);
@@ -109,13 +115,23 @@ impl<const NU: usize, const NY: usize, const NS: usize, const NG: usize>
 
     fn uncertainty(&self) -> Uncertainty<f64, NU, NG> {
         let r = &self.reference;
-        let mut cg = Factor { left: SMatrix::zeros(), right: SMatrix::zeros() };
+        let mut cg = Factor {
+            left: SMatrix::zeros(),
+            right: SMatrix::zeros(),
+        };
         r.fill_cg_uncertainty(&mut cg.left, &mut cg.right);
-        let mut cg_input = Factor { left: r.cg_input_left(), right: SMatrix::zeros() };
+        let mut cg_input = Factor {
+            left: r.cg_input_left(),
+            right: SMatrix::zeros(),
+        };
         r.fill_cg_input_right(&mut cg_input.right);
         Uncertainty {
-            stiffness: r.stiffness_uncertainty().map(|(left, right)| Factor { left, right }),
-            damping: r.damping_uncertainty().map(|(left, right)| Factor { left, right }),
+            stiffness: r
+                .stiffness_uncertainty()
+                .map(|(left, right)| Factor { left, right }),
+            damping: r
+                .damping_uncertainty()
+                .map(|(left, right)| Factor { left, right }),
             cg,
             cg_input,
         }

@@ -15,18 +15,21 @@ use crate::error::ModelError;
 pub(super) fn check(spec: &Spec) -> Result<(), SpecErrors> {
     let mut errors = Vec::new();
     if spec.modules.is_empty() {
-        let root = Location { line: 1, col: 1, key: "module".into() };
+        let root = Location {
+            line: 1,
+            col: 1,
+            key: "module".into(),
+        };
         errors.push(spec.error(&root, SpecErrorKind::NoModules));
     }
-    let bodies: Vec<&Body> =
-        core::iter::once(&spec.platform).chain(spec.payloads.iter().map(|p| &p.body)).collect();
+    let bodies: Vec<&Body> = core::iter::once(&spec.platform)
+        .chain(spec.payloads.iter().map(|p| &p.body))
+        .collect();
     let mut numeric = Vec::new();
     for body in &bodies {
         let symmetric = check_symmetry(spec, body, &mut errors);
         if let Some(rigid) = numeric_body(body) {
-            if symmetric
-                && let Err(e) = validate_inertia(&rigid.inertia)
-            {
+            if symmetric && let Err(e) = validate_inertia(&rigid.inertia) {
                 errors.push(spec.error(&inertia_location(body), inertia_error(e)));
             }
             numeric.push(rigid);
@@ -40,7 +43,11 @@ pub(super) fn check(spec: &Spec) -> Result<(), SpecErrors> {
             errors.push(spec.error(&inertia_location(&spec.platform), inertia_error(e)));
         }
     }
-    if errors.is_empty() { Ok(()) } else { Err(SpecErrors::sorted(errors)) }
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(SpecErrors::sorted(errors))
+    }
 }
 
 fn inertia_error(e: ModelError) -> SpecErrorKind {
@@ -55,16 +62,26 @@ fn inertia_error(e: ModelError) -> SpecErrorKind {
 /// Where a body's inertia is written.
 pub(super) fn inertia_location(body: &Body) -> Location {
     let first = &body.inertia.entry(0, 0).1.location;
-    Location { line: first.line, col: first.col, key: format!("{}.inertia", body.location.key) }
+    Location {
+        line: first.line,
+        col: first.col,
+        key: format!("{}.inertia", body.location.key),
+    }
 }
 
 /// A full-matrix inertia must be symmetric: equal numbers, or the same parameter.
 fn check_symmetry(spec: &Spec, body: &Body, errors: &mut Vec<SpecError>) -> bool {
-    let Inertia::Matrix(m) = &body.inertia else { return true };
-    let scale = m.iter().flatten().filter_map(|s| s.number()).fold(0.0_f64, |a, x| a.max(x.abs()));
+    let Inertia::Matrix(m) = &body.inertia else {
+        return true;
+    };
+    let scale = m
+        .iter()
+        .flatten()
+        .filter_map(|s| s.number())
+        .fold(0.0_f64, |a, x| a.max(x.abs()));
     let mut ok = true;
-    for i in 0..3 {
-        for j in i + 1..3 {
+    for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+        {
             let (upper, lower) = (&m[i][j], &m[j][i]);
             let same = match (upper.number(), lower.number()) {
                 (Some(a), Some(b)) => (a - b).abs() <= 1e-12 * scale,
@@ -82,7 +99,11 @@ fn check_symmetry(spec: &Spec, body: &Body, errors: &mut Vec<SpecError>) -> bool
 /// The body with numbers only, if none of its mass properties is a runtime parameter.
 fn numeric_body(body: &Body) -> Option<RigidBody> {
     let mass = body.mass.number()?;
-    let cm = Vector3::new(body.cm[0].number()?, body.cm[1].number()?, body.cm[2].number()?);
+    let cm = Vector3::new(
+        body.cm[0].number()?,
+        body.cm[1].number()?,
+        body.cm[2].number()?,
+    );
     let mut inertia = Matrix3::zeros();
     for i in 0..3 {
         for j in 0..3 {

@@ -64,7 +64,7 @@ pub enum SpecErrorKind {
     UnknownParameter {
         /// The parameter name.
         name: String,
-        /// What it should have named ("parameter in [parameters] or --set", "field of `GLimit`").
+        /// What it should have named ("parameter in `[parameters]` or --set", "field of `GLimit`").
         context: String,
     },
     /// A mass that is not positive.
@@ -83,7 +83,10 @@ pub enum SpecErrorKind {
     #[error("the spec has no [[module]]: at least one isolator module is required")]
     NoModules,
     /// An `[uncertainty]` umbilical index that names no umbilical.
-    #[error("umbilical {index} does not exist (the spec has {count} umbilicals, counted from 1)")]
+    #[error(
+        "umbilical {index} does not exist (the spec has {count} umbilical{}, counted from 1)",
+        if *count == 1 { "" } else { "s" }
+    )]
     NoSuchUmbilical {
         /// The index given.
         index: i64,

@@ -1,7 +1,7 @@
 //! The spec reader: one parser for the format of `spec-format.md`, used by the CLI, the
 //! reference evaluator and the derive macro alike.
 //!
-//! Three stages, one file each: [`read`] turns TOML text into a [`Spec`] (structure, types,
+//! Three stages, one file each: `read` turns TOML text into a [`Spec`] (structure, types,
 //! lengths, identifiers, finiteness, numeric masses), `check` cross-checks it (modules
 //! present, uncertainty index, inertia symmetric and positive definite where numeric), and
 //! [`Spec::resolve`] gives runtime parameters their values and builds a numeric
@@ -75,7 +75,7 @@ pub enum Inertia {
 }
 
 impl Inertia {
-    /// Entry (i, j) of I_m as `(sign, scalar)`: I_m[i][j] = sign * scalar.
+    /// Entry (i, j) of I_m as `(sign, scalar)`: `I_m[i][j] = sign * scalar`.
     pub fn entry(&self, i: usize, j: usize) -> (f64, &Scalar) {
         match self {
             Inertia::Matrix(m) => (1.0, &m[i][j]),
@@ -138,6 +138,7 @@ pub struct ModuleSpec {
 
 /// A 3x3 coefficient as written: `k`, `[kx, ky, kz]` or a full matrix.
 #[derive(Clone, Debug, PartialEq)]
+#[allow(clippy::large_enum_variant)] // a few per spec, built once: boxing would buy nothing
 pub enum Tensor {
     /// `k I`.
     Isotropic(Scalar),
@@ -227,7 +228,11 @@ impl Spec {
                 let col = prefix.rsplit('\n').next().map_or(0, |l| l.chars().count()) as u32 + 1;
                 Err(SpecErrors(std::vec![SpecError {
                     file: file.into(),
-                    location: Location { line, col, key: String::new() },
+                    location: Location {
+                        line,
+                        col,
+                        key: String::new()
+                    },
                     kind: SpecErrorKind::NotUtf8,
                 }]))
             }
@@ -241,7 +246,11 @@ impl Spec {
             Ok(bytes) => Spec::parse_bytes(&file, &bytes),
             Err(e) => Err(SpecErrors(std::vec![SpecError {
                 file,
-                location: Location { line: 1, col: 1, key: String::new() },
+                location: Location {
+                    line: 1,
+                    col: 1,
+                    key: String::new()
+                },
                 kind: SpecErrorKind::Io(e.to_string()),
             }])),
         }
@@ -285,7 +294,12 @@ impl Spec {
             out.push(match &m.azimuth {
                 Azimuth::Degrees(s) | Azimuth::Radians(s) => s,
             });
-            out.extend(m.actuator.iter().chain(&m.accelerometer).chain(&m.position_sensor));
+            out.extend(
+                m.actuator
+                    .iter()
+                    .chain(&m.accelerometer)
+                    .chain(&m.position_sensor),
+            );
         }
         for u in &self.umbilicals {
             out.extend(u.attach.iter());
@@ -310,6 +324,10 @@ impl Spec {
     }
 
     pub(crate) fn error(&self, location: &Location, kind: SpecErrorKind) -> SpecError {
-        SpecError { file: self.file.clone(), location: location.clone(), kind }
+        SpecError {
+            file: self.file.clone(),
+            location: location.clone(),
+            kind,
+        }
     }
 }

@@ -18,31 +18,51 @@ use super::{
     Tensor, UmbilicalSpec,
 };
 
-const ROOT_KEYS: &[&str] =
-    &["name", "parameters", "platform", "payload", "disturbance", "module", "umbilical", "uncertainty"];
+const ROOT_KEYS: &[&str] = &[
+    "name",
+    "parameters",
+    "platform",
+    "payload",
+    "disturbance",
+    "module",
+    "umbilical",
+    "uncertainty",
+];
 const BODY_KEYS: &[&str] = &["mass", "cm", "inertia"];
 const PAYLOAD_KEYS: &[&str] = &["name", "mass", "cm", "inertia"];
 const INERTIA_KEYS: &[&str] = &["xx", "yy", "zz", "xy", "xz", "yz"];
 const DISTURBANCE_KEYS: &[&str] = &["point"];
-const MODULE_KEYS: &[&str] =
-    &["azimuth_deg", "azimuth", "actuator", "accelerometer", "position_sensor"];
-const UMBILICAL_KEYS: &[&str] =
-    &["attach", "stiffness", "damping", "stiffness_scale", "damping_scale"];
+const MODULE_KEYS: &[&str] = &[
+    "azimuth_deg",
+    "azimuth",
+    "actuator",
+    "accelerometer",
+    "position_sensor",
+];
+const UMBILICAL_KEYS: &[&str] = &[
+    "attach",
+    "stiffness",
+    "damping",
+    "stiffness_scale",
+    "damping_scale",
+];
 const UNCERTAINTY_KEYS: &[&str] = &["umbilical"];
 
 /// Rust keywords, which cannot name a struct field.
 const KEYWORDS: &[&str] = &[
-    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum",
-    "extern", "false", "fn", "for", "gen", "if", "impl", "in", "let", "loop", "match", "mod",
-    "move", "mut", "pub", "ref", "return", "self", "Self", "static", "struct", "super", "trait",
-    "true", "type", "unsafe", "use", "where", "while", "abstract", "become", "box", "do",
-    "final", "macro", "override", "priv", "try", "typeof", "unsized", "virtual", "yield",
+    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern",
+    "false", "fn", "for", "gen", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut",
+    "pub", "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true", "type",
+    "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "macro",
+    "override", "priv", "try", "typeof", "unsized", "virtual", "yield",
 ];
 
 /// Whether `s` can name a runtime parameter: a Rust identifier that is not a keyword.
 pub fn is_identifier(s: &str) -> bool {
     let mut chars = s.chars();
-    let Some(first) = chars.next() else { return false };
+    let Some(first) = chars.next() else {
+        return false;
+    };
     (first == '_' || first.is_ascii_alphabetic())
         && chars.all(|c| c == '_' || c.is_ascii_alphanumeric())
         && s != "_"
@@ -71,47 +91,77 @@ fn type_name(v: &DeValue<'_>) -> &'static str {
 }
 
 fn join(path: &str, key: &str) -> String {
-    if path.is_empty() { key.to_owned() } else { format!("{path}.{key}") }
+    if path.is_empty() {
+        key.to_owned()
+    } else {
+        format!("{path}.{key}")
+    }
 }
 
 impl<'a> Reader<'a> {
     fn new(file: &'a str, text: &'a str) -> Self {
         let mut line_starts = std::vec![0];
         line_starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
-        Reader { file, line_starts, text, errors: Vec::new() }
+        Reader {
+            file,
+            line_starts,
+            text,
+            errors: Vec::new(),
+        }
     }
 
     fn location(&self, offset: usize, key: &str) -> Location {
         let offset = offset.min(self.text.len());
         let line = self.line_starts.partition_point(|&s| s <= offset);
         let start = self.line_starts[line - 1];
-        let col = self.text.get(start..offset).map_or(offset - start, |s| s.chars().count()) + 1;
-        Location { line: line as u32, col: col as u32, key: key.to_owned() }
+        let col = self
+            .text
+            .get(start..offset)
+            .map_or(offset - start, |s| s.chars().count())
+            + 1;
+        Location {
+            line: line as u32,
+            col: col as u32,
+            key: key.to_owned(),
+        }
     }
 
     fn error(&mut self, offset: usize, key: &str, kind: SpecErrorKind) {
         let location = self.location(offset, key);
-        self.errors.push(SpecError { file: self.file.to_owned(), location, kind });
+        self.errors.push(SpecError {
+            file: self.file.to_owned(),
+            location,
+            kind,
+        });
     }
 
     fn wrong_type(&mut self, v: &Value<'_>, key: &str, expected: &'static str) {
         let found = type_name(v.get_ref());
-        self.error(v.span().start, key, SpecErrorKind::WrongType { expected, found });
+        self.error(
+            v.span().start,
+            key,
+            SpecErrorKind::WrongType { expected, found },
+        );
     }
 
     /// Reports keys of `table` not in `allowed`.
     fn unknown_keys(&mut self, table: &DeTable<'_>, path: &str, allowed: &'static [&'static str]) {
         for (k, _) in table.iter() {
             if !allowed.contains(&k.get_ref().as_ref()) {
-                self.error(k.span().start, &join(path, k.get_ref()), SpecErrorKind::UnknownKey {
-                    expected: allowed,
-                });
+                self.error(
+                    k.span().start,
+                    &join(path, k.get_ref()),
+                    SpecErrorKind::UnknownKey { expected: allowed },
+                );
             }
         }
     }
 
     fn get<'t, 'i>(table: &'t DeTable<'i>, key: &str) -> Option<&'t Value<'i>> {
-        table.iter().find(|(k, _)| k.get_ref().as_ref() == key).map(|(_, v)| v)
+        table
+            .iter()
+            .find(|(k, _)| k.get_ref().as_ref() == key)
+            .map(|(_, v)| v)
     }
 
     /// A required key; reports it missing at `at` (the table's header).
@@ -187,7 +237,11 @@ impl<'a> Reader<'a> {
         let value = match v.get_ref() {
             DeValue::String(s) => {
                 if !is_identifier(s) {
-                    self.error(v.span().start, key, SpecErrorKind::NotIdentifier(s.to_string()));
+                    self.error(
+                        v.span().start,
+                        key,
+                        SpecErrorKind::NotIdentifier(s.to_string()),
+                    );
                     return None;
                 }
                 ScalarValue::Param(s.to_string())
@@ -210,14 +264,21 @@ impl<'a> Reader<'a> {
     ) -> Option<[T; N]> {
         let items = self.array(v, key)?;
         if items.len() != N {
-            self.error(v.span().start, key, SpecErrorKind::WrongLength {
-                expected: N,
-                found: items.len(),
-            });
+            self.error(
+                v.span().start,
+                key,
+                SpecErrorKind::WrongLength {
+                    expected: N,
+                    found: items.len(),
+                },
+            );
             return None;
         }
-        let read: Vec<Option<T>> =
-            items.iter().enumerate().map(|(i, x)| item(self, x, &format!("{key}[{i}]"))).collect();
+        let read: Vec<Option<T>> = items
+            .iter()
+            .enumerate()
+            .map(|(i, x)| item(self, x, &format!("{key}[{i}]")))
+            .collect();
         let read: Option<Vec<T>> = read.into_iter().collect();
         read?.try_into().ok()
     }
@@ -257,11 +318,18 @@ impl<'a> Reader<'a> {
                 };
                 let [xx, yy, zz, xy, xz, yz] =
                     ["xx", "yy", "zz", "xy", "xz", "yz"].map(|k| get(self, k));
-                Some(Inertia::Products { diagonal: [xx?, yy?, zz?], products: [xy?, xz?, yz?] })
+                Some(Inertia::Products {
+                    diagonal: [xx?, yy?, zz?],
+                    products: [xy?, xz?, yz?],
+                })
             }
             DeValue::Array(_) => self.matrix(v, key).map(Inertia::Matrix),
             _ => {
-                self.wrong_type(v, key, "an inline table { xx, yy, zz, xy, xz, yz } or a 3x3 array");
+                self.wrong_type(
+                    v,
+                    key,
+                    "an inline table { xx, yy, zz, xy, xz, yz } or a 3x3 array",
+                );
                 None
             }
         }
@@ -279,11 +347,18 @@ impl<'a> Reader<'a> {
             }
             Some(s)
         });
-        let cm = self.required(table, at, path, "cm").and_then(|v| self.point(v, &join(path, "cm")));
+        let cm = self
+            .required(table, at, path, "cm")
+            .and_then(|v| self.point(v, &join(path, "cm")));
         let inertia = self
             .required(table, at, path, "inertia")
             .and_then(|v| self.inertia(v, &join(path, "inertia")));
-        Some(Body { mass: mass?, cm: cm?, inertia: inertia?, location })
+        Some(Body {
+            mass: mass?,
+            cm: cm?,
+            inertia: inertia?,
+            location,
+        })
     }
 
     /// The tables of an array of tables (`[[module]]`), with their paths `key[1]`, `key[2]`...
@@ -292,7 +367,9 @@ impl<'a> Reader<'a> {
         v: &'t Value<'i>,
         key: &str,
     ) -> Vec<(String, usize, &'t DeTable<'i>)> {
-        let Some(items) = self.array(v, key) else { return Vec::new() };
+        let Some(items) = self.array(v, key) else {
+            return Vec::new();
+        };
         let mut out = Vec::new();
         for (i, item) in items.iter().enumerate() {
             let path = format!("{key}[{}]", i + 1);
@@ -308,19 +385,30 @@ impl<'a> Reader<'a> {
         let deg = Self::get(t, "azimuth_deg");
         let rad = Self::get(t, "azimuth");
         let azimuth = match (deg, rad) {
-            (Some(d), None) => self.scalar(d, &join(path, "azimuth_deg")).map(Azimuth::Degrees),
+            (Some(d), None) => self
+                .scalar(d, &join(path, "azimuth_deg"))
+                .map(Azimuth::Degrees),
             (None, Some(r)) => self.scalar(r, &join(path, "azimuth")).map(Azimuth::Radians),
             (Some(_), Some(r)) => {
-                self.error(r.span().start, &join(path, "azimuth"), SpecErrorKind::AzimuthBoth);
+                self.error(
+                    r.span().start,
+                    &join(path, "azimuth"),
+                    SpecErrorKind::AzimuthBoth,
+                );
                 None
             }
             (None, None) => {
-                self.error(at, &join(path, "azimuth_deg"), SpecErrorKind::AzimuthMissing);
+                self.error(
+                    at,
+                    &join(path, "azimuth_deg"),
+                    SpecErrorKind::AzimuthMissing,
+                );
                 None
             }
         };
         let point = |r: &mut Self, k: &str| {
-            r.required(t, at, path, k).and_then(|v| r.point(v, &join(path, k)))
+            r.required(t, at, path, k)
+                .and_then(|v| r.point(v, &join(path, k)))
         };
         let actuator = point(self, "actuator");
         let accelerometer = point(self, "accelerometer");
@@ -335,9 +423,12 @@ impl<'a> Reader<'a> {
 
     fn umbilical(&mut self, t: &DeTable<'_>, at: usize, path: &str) -> Option<UmbilicalSpec> {
         self.unknown_keys(t, path, UMBILICAL_KEYS);
-        let attach = self.required(t, at, path, "attach").and_then(|v| self.point(v, &join(path, "attach")));
+        let attach = self
+            .required(t, at, path, "attach")
+            .and_then(|v| self.point(v, &join(path, "attach")));
         let tensor = |r: &mut Self, k: &str| {
-            r.required(t, at, path, k).and_then(|v| r.tensor(v, &join(path, k)))
+            r.required(t, at, path, k)
+                .and_then(|v| r.tensor(v, &join(path, k)))
         };
         let stiffness = tensor(self, "stiffness");
         let damping = tensor(self, "damping");
@@ -357,7 +448,9 @@ impl<'a> Reader<'a> {
     }
 
     fn parameters(&mut self, v: &Value<'_>) -> Vec<Parameter> {
-        let Some(t) = self.table(v, "parameters") else { return Vec::new() };
+        let Some(t) = self.table(v, "parameters") else {
+            return Vec::new();
+        };
         let mut out = Vec::new();
         for (k, value) in t.iter() {
             let name = k.get_ref().to_string();
@@ -368,7 +461,11 @@ impl<'a> Reader<'a> {
             }
             if let Some(x) = self.number(value, &key) {
                 let location = self.location(k.span().start, &key);
-                out.push(Parameter { name, value: x, location });
+                out.push(Parameter {
+                    name,
+                    value: x,
+                    location,
+                });
             }
         }
         out.sort_by_key(|p| (p.location.line, p.location.col));
@@ -377,8 +474,11 @@ impl<'a> Reader<'a> {
 
     fn spec(&mut self, root: &DeTable<'_>) -> Option<Spec> {
         self.unknown_keys(root, "", ROOT_KEYS);
-        let name = self.required(root, 0, "", "name").and_then(|v| self.string(v, "name"));
-        let parameters = Self::get(root, "parameters").map_or_else(Vec::new, |v| self.parameters(v));
+        let name = self
+            .required(root, 0, "", "name")
+            .and_then(|v| self.string(v, "name"));
+        let parameters =
+            Self::get(root, "parameters").map_or_else(Vec::new, |v| self.parameters(v));
         let platform = self.required(root, 0, "", "platform").and_then(|v| {
             let t = self.table(v, "platform")?;
             self.unknown_keys(t, "platform", BODY_KEYS);
@@ -388,7 +488,9 @@ impl<'a> Reader<'a> {
         if let Some(v) = Self::get(root, "payload") {
             for (path, at, t) in self.tables(v, "payload") {
                 self.unknown_keys(t, &path, PAYLOAD_KEYS);
-                let name = self.required(t, at, &path, "name").and_then(|v| self.string(v, &join(&path, "name")));
+                let name = self
+                    .required(t, at, &path, "name")
+                    .and_then(|v| self.string(v, &join(&path, "name")));
                 let body = self.body(t, at, &path);
                 if let (Some(name), Some(body)) = (name, body) {
                     payloads.push(Payload { name, body });
@@ -434,10 +536,14 @@ impl<'a> Reader<'a> {
                         if index >= 1 && (index as usize) <= umbilicals.len() {
                             uncertain_umbilical = Some(index as usize - 1);
                         } else if umbilicals_ok {
-                            self.error(i.span().start, key, SpecErrorKind::NoSuchUmbilical {
-                                index,
-                                count: umbilicals.len(),
-                            });
+                            self.error(
+                                i.span().start,
+                                key,
+                                SpecErrorKind::NoSuchUmbilical {
+                                    index,
+                                    count: umbilicals.len(),
+                                },
+                            );
                         }
                     }
                     _ => self.wrong_type(i, key, "an integer (1-based umbilical index)"),
@@ -467,9 +573,20 @@ pub(super) fn read(file: &str, text: &str) -> Result<Spec, SpecErrors> {
     let root = match DeTable::parse(text) {
         Ok(root) => root,
         Err(e) => {
-            let offset = e.span().map_or(0, |s| s.start);
+            let span = e.span().unwrap_or(0..0);
             let message = e.message().trim().replace('\n', " ");
-            reader.error(offset, "", SpecErrorKind::Syntax(message));
+            // Name the key when the error points at one (a duplicate key, say).
+            let snippet = text.get(span.clone()).unwrap_or("").trim();
+            let is_key = !snippet.is_empty()
+                && snippet.len() <= 64
+                && snippet
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+            reader.error(
+                span.start,
+                if is_key { snippet } else { "" },
+                SpecErrorKind::Syntax(message),
+            );
             return Err(SpecErrors::sorted(reader.errors));
         }
     };

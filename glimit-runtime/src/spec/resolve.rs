@@ -27,7 +27,8 @@ impl Resolver<'_, '_> {
             ScalarValue::Param(name) => match (self.lookup)(name) {
                 Some(x) if x.is_finite() => x,
                 Some(_) => {
-                    self.errors.push(self.spec.error(&s.location, SpecErrorKind::NonFinite));
+                    self.errors
+                        .push(self.spec.error(&s.location, SpecErrorKind::NonFinite));
                     f64::NAN
                 }
                 None => {
@@ -75,7 +76,11 @@ impl Resolver<'_, '_> {
                 inertia[(i, j)] = sign * self.scalar(s);
             }
         }
-        RigidBody { mass: self.scalar(&b.mass), cm: self.point(&b.cm), inertia }
+        RigidBody {
+            mass: self.scalar(&b.mass),
+            cm: self.point(&b.cm),
+            inertia,
+        }
     }
 }
 
@@ -83,7 +88,7 @@ impl Spec {
     /// The numeric configuration, with each runtime parameter's value from `lookup`.
     ///
     /// `context` says what a parameter must name, for the message when `lookup` has no value
-    /// (for example "parameter in [parameters] or --set"). Checks the resolved
+    /// (for example "parameter in `[parameters]` or --set"). Checks the resolved
     /// configuration as the model needs it (each body and the composite: mass > 0, inertia
     /// symmetric positive definite; everything finite) and reports a failure at the key
     /// that caused it.
@@ -92,7 +97,12 @@ impl Spec {
         lookup: &dyn Fn(&str) -> Option<f64>,
         context: &str,
     ) -> Result<Config, SpecErrors> {
-        let mut r = Resolver { spec: self, lookup, context, errors: Vec::new() };
+        let mut r = Resolver {
+            spec: self,
+            lookup,
+            context,
+            errors: Vec::new(),
+        };
         let platform = r.body(&self.platform);
         let payloads: Vec<RigidBody> = self.payloads.iter().map(|p| r.body(&p.body)).collect();
         let disturbance = r.point(&self.disturbance);
@@ -147,7 +157,9 @@ impl Spec {
             umbilicals,
             uncertain_umbilical: self.uncertain_umbilical,
         };
-        config.validate().map_err(|e| SpecErrors(std::vec![self.body_error(&self.platform, e)]))?;
+        config
+            .validate()
+            .map_err(|e| SpecErrors(std::vec![self.body_error(&self.platform, e)]))?;
         Ok(config)
     }
 
@@ -161,7 +173,11 @@ impl Spec {
             .filter(|(name, _)| !used.contains(&name.as_str()))
             .map(|(name, _)| SpecError {
                 file: self.file.clone(),
-                location: Location { line: 1, col: 1, key: format!("--set {name}") },
+                location: Location {
+                    line: 1,
+                    col: 1,
+                    key: format!("--set {name}"),
+                },
                 kind: SpecErrorKind::UnknownParameter {
                     name: name.clone(),
                     context: String::from("runtime parameter used by this spec"),
@@ -177,7 +193,12 @@ impl Spec {
                 .rev()
                 .find(|(n, _)| n == name)
                 .map(|(_, v)| *v)
-                .or_else(|| self.parameters.iter().find(|p| p.name == name).map(|p| p.value))
+                .or_else(|| {
+                    self.parameters
+                        .iter()
+                        .find(|p| p.name == name)
+                        .map(|p| p.value)
+                })
         };
         self.resolve(&lookup, "parameter in [parameters] or --set")
     }
@@ -190,9 +211,10 @@ impl Spec {
             ModelError::InertiaNotSymmetric => {
                 self.error(&inertia_location(body), SpecErrorKind::InertiaNotSymmetric)
             }
-            ModelError::InertiaNotPositiveDefinite => {
-                self.error(&inertia_location(body), SpecErrorKind::InertiaNotPositiveDefinite)
-            }
+            ModelError::InertiaNotPositiveDefinite => self.error(
+                &inertia_location(body),
+                SpecErrorKind::InertiaNotPositiveDefinite,
+            ),
             other => self.error(&body.location, SpecErrorKind::Model(other)),
         }
     }
