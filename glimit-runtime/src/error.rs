@@ -33,6 +33,9 @@ pub enum ModelError {
         /// How many umbilicals there are.
         count: usize,
     },
+    /// The inputs are finite but so large that the model overflows f64 arithmetic.
+    #[error("the model overflows: a value is too large for f64 arithmetic")]
+    Overflow,
     /// The const dimensions asked for do not fit the configuration.
     #[error(
         "the configuration has {modules} modules and {umbilicals} umbilicals, which needs \

@@ -49,12 +49,32 @@ pub struct Reference {
 
 impl Reference {
     /// A reference evaluator for a validated configuration.
+    ///
+    /// Fails with [`ModelError::Overflow`] when the values are finite but so large that a
+    /// matrix of the model would not be (never a silent NaN).
     pub fn new(config: Config) -> Result<Self, ModelError> {
         config.validate()?;
-        Ok(Reference {
+        let reference = Reference {
             config,
             theta: Vector3::zeros(),
-        })
+        };
+        reference.check_finite()?;
+        Ok(reference)
+    }
+
+    /// Every matrix of the model is finite.
+    fn check_finite(&self) -> Result<(), ModelError> {
+        let m = crate::matrices::Matrices::from_reference(self);
+        let finite = |x: &nalgebra::DMatrix<f64>| x.iter().all(|v| v.is_finite());
+        let ok = m.named().iter().all(|(_, x)| finite(x))
+            && m.named_factors()
+                .iter()
+                .all(|(_, f)| finite(&f.left) && finite(&f.right));
+        if ok {
+            Ok(())
+        } else {
+            Err(ModelError::Overflow)
+        }
     }
 
     /// The same model with the TM's attitude terms evaluated at `theta` (rad), literally as
@@ -66,6 +86,7 @@ impl Reference {
             });
         }
         self.theta = theta;
+        self.check_finite()?;
         Ok(self)
     }
 

@@ -18,10 +18,20 @@ struct Resolver<'s, 'f> {
     lookup: &'f dyn Fn(&str) -> Option<f64>,
     context: &'f str,
     errors: Vec<SpecError>,
+    /// The scalar of largest magnitude, where an overflow of the model is reported.
+    largest: Option<(f64, Location)>,
 }
 
 impl Resolver<'_, '_> {
     fn scalar(&mut self, s: &Scalar) -> f64 {
+        let x = self.value(s);
+        if x.is_finite() && self.largest.as_ref().is_none_or(|(m, _)| x.abs() > *m) {
+            self.largest = Some((x.abs(), s.location.clone()));
+        }
+        x
+    }
+
+    fn value(&mut self, s: &Scalar) -> f64 {
         match &s.value {
             ScalarValue::Number(x) => *x,
             ScalarValue::Param(name) => match (self.lookup)(name) {
@@ -102,6 +112,7 @@ impl Spec {
             lookup,
             context,
             errors: Vec::new(),
+            largest: None,
         };
         let platform = r.body(&self.platform);
         let payloads: Vec<RigidBody> = self.payloads.iter().map(|p| r.body(&p.body)).collect();
@@ -160,6 +171,15 @@ impl Spec {
         config
             .validate()
             .map_err(|e| SpecErrors(std::vec![self.body_error(&self.platform, e)]))?;
+        // Finite values can still overflow the model: blame the largest one.
+        if let Err(e) = crate::reference::Reference::new(config.clone()) {
+            let location = r
+                .largest
+                .map_or_else(|| self.platform.location.clone(), |(_, l)| l);
+            return Err(SpecErrors(std::vec![
+                self.error(&location, SpecErrorKind::Model(e))
+            ]));
+        }
         Ok(config)
     }
 
