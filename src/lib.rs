@@ -31,6 +31,11 @@ pub use glimit_runtime::*;
 /// What generated code refers to; not a public API.
 #[doc(hidden)]
 pub mod __private {
+    pub use glimit_runtime::rows::{from_rows_f32, from_rows_f64};
+    pub use glimit_runtime::trig::{cos_deg, cos_rad, sin_deg, sin_rad};
+    pub use glimit_runtime::validate;
+    pub use glimit_runtime::{Factor, IsolatorModel, ModelError, SensorOutput, StateSpace, Uncertainty};
     pub use libm;
     pub use nalgebra;
+    pub use core;
 }

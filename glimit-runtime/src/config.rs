@@ -62,29 +62,7 @@ impl RigidBody {
     }
 }
 
-/// Checks that an inertia matrix is finite, symmetric (to 1e-12 relative) and positive definite.
-pub fn validate_inertia(inertia: &Matrix3<f64>) -> Result<(), ModelError> {
-    if !inertia.iter().all(|x| x.is_finite()) {
-        return Err(ModelError::NonFinite {
-            what: "the inertia",
-        });
-    }
-    let scale = inertia.amax();
-    if (inertia - inertia.transpose()).amax() > 1e-12 * scale {
-        return Err(ModelError::InertiaNotSymmetric);
-    }
-    // Sylvester's criterion on the leading minors: exact enough, and no allocation.
-    let m = inertia;
-    let d1 = m[(0, 0)];
-    let d2 = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
-    let d3 = m.determinant();
-    let tiny = 1e-14;
-    if d1 > tiny * scale && d2 > tiny * scale * scale && d3 > tiny * scale * scale * scale {
-        Ok(())
-    } else {
-        Err(ModelError::InertiaNotPositiveDefinite)
-    }
-}
+pub use crate::validate::validate_inertia;
 
 /// One isolator module (IM): a dual-axis actuator, two accelerometers, two position sensors.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -50,8 +50,10 @@ extern crate std;
 
 pub mod error;
 pub mod model;
+pub mod rows;
 pub mod skew;
 pub mod trig;
+pub mod validate;
 
 #[cfg(feature = "alloc")]
 pub mod config;

@@ -36,6 +36,26 @@ pub fn sincos_rad(radians: f64) -> (f64, f64) {
     (libm::sin(radians), libm::cos(radians))
 }
 
+/// sin of an angle in degrees, as [`sincos_deg`] (for runtime azimuths in generated code).
+pub fn sin_deg(degrees: f64) -> f64 {
+    sincos_deg(degrees).0
+}
+
+/// cos of an angle in degrees, as [`sincos_deg`].
+pub fn cos_deg(degrees: f64) -> f64 {
+    sincos_deg(degrees).1
+}
+
+/// sin of an angle in radians, as [`sincos_rad`].
+pub fn sin_rad(radians: f64) -> f64 {
+    sincos_rad(radians).0
+}
+
+/// cos of an angle in radians, as [`sincos_rad`].
+pub fn cos_rad(radians: f64) -> f64 {
+    sincos_rad(radians).1
+}
+
 fn sincos_small(radians: f64) -> (f64, f64) {
     // sin(-0.0) is -0.0; normalise so that reduced multiples of 90 degrees give +0.0.
     let s = libm::sin(radians);

@@ -1,0 +1,200 @@
+//! Straight-line Rust for a set of symbolic matrices: the schedule and the printer.
+//!
+//! Per generated method: the nodes its outputs reach (dead nodes dropped), one `let` per
+//! node used more than once, in id order (a valid topological order, see [`crate::graph`]),
+//! single-use nodes inlined into their parent, and one assignment per structurally non-zero
+//! entry into a row-major array that `from_rows_*` turns into the nalgebra matrix.
+//! Temporaries are numbered `t0, t1, ...` in emission order, so output is deterministic.
+
+use std::fmt::Write as _;
+
+use crate::graph::{Graph, Id, Node};
+use crate::sym::Mat;
+
+/// The scalar type of the generated code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScalarType {
+    /// `f64`.
+    F64,
+    /// `f32`.
+    F32,
+}
+
+impl ScalarType {
+    /// The type's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScalarType::F64 => "f64",
+            ScalarType::F32 => "f32",
+        }
+    }
+}
+
+/// How parameters and literals are printed.
+pub struct Printer<'a> {
+    /// The graph.
+    pub g: &'a Graph,
+    /// The field name of each parameter index.
+    pub fields: &'a [String],
+    /// The scalar type.
+    pub scalar: ScalarType,
+}
+
+const ADD: u8 = 1;
+const MUL: u8 = 2;
+const UNARY: u8 = 3;
+const ATOM: u8 = 4;
+
+/// A method body under construction.
+struct Body<'p, 'a> {
+    p: &'p Printer<'a>,
+    names: Vec<Option<String>>,
+    out: String,
+}
+
+impl Printer<'_> {
+    fn literal(&self, x: f64) -> (String, u8) {
+        let text = match self.scalar {
+            ScalarType::F64 => format!("{x:?}"),
+            ScalarType::F32 => format!("{:?}", x as f32),
+        };
+        let prec = if text.starts_with('-') { UNARY } else { ATOM };
+        (text, prec)
+    }
+
+    /// The body of a method computing `outputs`: statements, then each output bound to a
+    /// row-major array local of the output's name. Returns the code as text.
+    pub fn body(&self, outputs: &[(&str, &Mat)]) -> String {
+        let g = self.g;
+        let roots = outputs.iter().flat_map(|(_, m)| m.e.iter().copied());
+        let mask = g.reachable(roots);
+        // Uses: references from live parents and from output entries.
+        let mut uses = vec![0usize; g.len()];
+        for (i, live) in mask.iter().enumerate() {
+            if *live {
+                for c in g.node(Id(i as u32)).children() {
+                    uses[c.0 as usize] += 1;
+                }
+            }
+        }
+        for (_, m) in outputs {
+            for id in &m.e {
+                uses[id.0 as usize] += 1;
+            }
+        }
+        let mut body = Body { p: self, names: vec![None; g.len()], out: String::new() };
+        let mut next = 0;
+        for i in 0..g.len() {
+            let node = g.node(Id(i as u32));
+            let leaf = matches!(node, Node::Const(_) | Node::Param(_));
+            if mask[i] && !leaf && uses[i] >= 2 {
+                let (expr, _) = body.expr(Id(i as u32));
+                let name = format!("t{next}");
+                next += 1;
+                let _ = writeln!(body.out, "let {name} = {expr};");
+                body.names[i] = Some(name);
+            }
+        }
+        for (name, m) in outputs {
+            let nonzero: Vec<(usize, usize, Id)> = (0..m.rows)
+                .flat_map(|i| (0..m.cols).map(move |j| (i, j)))
+                .map(|(i, j)| (i, j, m.at(i, j)))
+                .filter(|(_, _, id)| g.value(*id) != Some(0.0))
+                .collect();
+            let zero = self.literal(0.0).0;
+            let mutable = if nonzero.is_empty() { "" } else { "mut " };
+            let _ = writeln!(body.out, "let {mutable}{name} = [[{zero}; {}]; {}];", m.cols, m.rows);
+            for (i, j, id) in nonzero {
+                let (expr, _) = body.expr(id);
+                let _ = writeln!(body.out, "{name}[{i}][{j}] = {expr};");
+            }
+        }
+        body.out
+    }
+}
+
+impl Body<'_, '_> {
+    /// The expression of a node and its precedence.
+    fn expr(&self, id: Id) -> (String, u8) {
+        if let Some(name) = &self.names[id.0 as usize] {
+            return (name.clone(), ATOM);
+        }
+        let p = self.p;
+        match p.g.node(id) {
+            Node::Const(bits) => p.literal(f64::from_bits(bits)),
+            Node::Param(i) => (format!("self.{}", p.fields[i as usize]), ATOM),
+            Node::Neg(a) => {
+                let (e, prec) = self.expr(a);
+                (if prec < UNARY { format!("-({e})") } else { format!("-{e}") }, UNARY)
+            }
+            Node::Add(a, b) => (self.binary(a, "+", b, ADD), ADD),
+            Node::Sub(a, b) => (self.binary(a, "-", b, ADD), ADD),
+            Node::Mul(a, b) => (self.binary(a, "*", b, MUL), MUL),
+            Node::Div(a, b) => (self.binary(a, "/", b, MUL), MUL),
+            Node::Trig(f, a) => {
+                let (e, _) = self.expr(a);
+                let call = match p.scalar {
+                    ScalarType::F64 => format!("::glimit::__private::{}({e})", f.name()),
+                    ScalarType::F32 => {
+                        format!("(::glimit::__private::{}(({e}) as f64) as f32)", f.name())
+                    }
+                };
+                (call, ATOM)
+            }
+        }
+    }
+
+    /// `a op b`, parenthesised so that the evaluation order is exactly the graph's: the left
+    /// operand may share the operator's precedence (left associativity), the right may not.
+    fn binary(&self, a: Id, op: &str, b: Id, prec: u8) -> String {
+        let (ea, pa) = self.expr(a);
+        let (eb, pb) = self.expr(b);
+        let ea = if pa < prec { format!("({ea})") } else { ea };
+        let eb = if pb <= prec && pb != UNARY { format!("({eb})") } else { eb };
+        format!("{ea} {op} {eb}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn printer<'a>(g: &'a Graph, fields: &'a [String]) -> Printer<'a> {
+        Printer { g, fields, scalar: ScalarType::F64 }
+    }
+
+    #[test]
+    fn shared_nodes_get_a_let_and_order_is_preserved() {
+        let mut g = Graph::new();
+        let (x, y, z) = (g.param(0), g.param(1), g.param(2));
+        let xy = g.mul(x, y);
+        let s = g.add(xy, z);
+        let t = g.sub(xy, s);
+        let fields = vec!["x".to_string(), "y".to_string(), "z".to_string()];
+        let m = Mat { rows: 1, cols: 3, e: vec![s, t, g.constant(0.0)] };
+        let code = printer(&g, &fields).body(&[("m", &m)]);
+        assert_eq!(
+            code,
+            "let t0 = self.x * self.y;\nlet t1 = self.z + t0;\nlet mut m = [[0.0; 3]; 1];\n\
+             m[0][0] = t1;\nm[0][1] = t0 - t1;\n"
+        );
+    }
+
+    #[test]
+    fn right_operands_keep_their_parentheses() {
+        let mut g = Graph::new();
+        let (x, y, z) = (g.param(0), g.param(1), g.param(2));
+        let yz = g.sub(y, z);
+        let e = g.sub(x, yz);
+        let xy = g.add(x, y);
+        let f = g.mul(xy, z);
+        let neg = g.neg(z);
+        let h = g.div(x, neg);
+        let fields = vec!["x".to_string(), "y".to_string(), "z".to_string()];
+        let m = Mat { rows: 1, cols: 3, e: vec![e, f, h] };
+        let code = printer(&g, &fields).body(&[("m", &m)]);
+        assert!(code.contains("m[0][0] = self.x - (self.y - self.z);"), "{code}");
+        assert!(code.contains("m[0][1] = self.z * (self.x + self.y);"), "{code}");
+        assert!(code.contains("m[0][2] = -(self.x / self.z);"), "{code}");
+    }
+}

@@ -1,0 +1,224 @@
+//! Generated models against the reference evaluator: every contract matrix, every spec in
+//! `specs/`, and 200 random draws of the 14 runtime parameters of `glimit-symbolic.toml`.
+
+mod common;
+
+use glimit::spec::Spec;
+use glimit::{IsolatorModel, Matrices, ModelError, Reference};
+use proptest::prelude::*;
+
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "specs/glimit.toml")]
+pub struct GLimit;
+
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "specs/stable.toml")]
+pub struct Stable {}
+
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "specs/quad.toml")]
+pub struct Quad {
+    pub k_cool: f64,
+    /// Not named by the spec: allowed and ignored.
+    pub label: &'static str,
+}
+
+/// The benchmark workload W1: mass, inertia, cm and per-umbilical scales at run time.
+#[derive(glimit::IsolatorModel, Clone, Copy, Debug)]
+#[isolator(spec = "specs/glimit-symbolic.toml")]
+pub struct GLimitSymbolic {
+    pub mass: f64,
+    pub ixx: f64,
+    pub iyy: f64,
+    pub izz: f64,
+    pub ixy: f64,
+    pub ixz: f64,
+    pub iyz: f64,
+    pub cm_x: f64,
+    pub cm_y: f64,
+    pub cm_z: f64,
+    pub k_scale_1: f64,
+    pub k_scale_2: f64,
+    pub c_scale_1: f64,
+    pub c_scale_2: f64,
+}
+
+impl GLimitSymbolic {
+    fn value(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "mass" => self.mass,
+            "ixx" => self.ixx,
+            "iyy" => self.iyy,
+            "izz" => self.izz,
+            "ixy" => self.ixy,
+            "ixz" => self.ixz,
+            "iyz" => self.iyz,
+            "cm_x" => self.cm_x,
+            "cm_y" => self.cm_y,
+            "cm_z" => self.cm_z,
+            "k_scale_1" => self.k_scale_1,
+            "k_scale_2" => self.k_scale_2,
+            "c_scale_1" => self.c_scale_1,
+            "c_scale_2" => self.c_scale_2,
+            _ => return None,
+        })
+    }
+
+    const REFERENCE: GLimitSymbolic = GLimitSymbolic {
+        mass: 25.0,
+        ixx: 0.55,
+        iyy: 0.60,
+        izz: 0.95,
+        ixy: 0.010,
+        ixz: -0.020,
+        iyz: 0.015,
+        cm_x: 0.010,
+        cm_y: -0.005,
+        cm_z: 0.080,
+        k_scale_1: 1.0,
+        k_scale_2: 1.0,
+        c_scale_1: 1.0,
+        c_scale_2: 1.0,
+    };
+}
+
+/// 1e-12 relative, the bar: the generated code folds and reorders sums, so it
+/// differs from the reference evaluator by a few ulps of the largest entry.
+const BOUND: f64 = 1e-12;
+
+fn spec(name: &str) -> Spec {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs").join(name);
+    Spec::from_path(&path).unwrap()
+}
+
+fn reference(name: &str, lookup: &dyn Fn(&str) -> Option<f64>) -> Matrices {
+    let config = spec(name).resolve(lookup, "test value").unwrap_or_else(|e| panic!("{e}"));
+    Matrices::from_reference(&Reference::new(config).unwrap())
+}
+
+/// The worst relative difference of every matrix and factor.
+fn compare(generated: &Matrices, reference: &Matrices) -> Vec<(String, f64)> {
+    let mut out: Vec<(String, f64)> = generated
+        .named()
+        .into_iter()
+        .zip(reference.named())
+        .map(|((k, g), (_, r))| (k.to_string(), common::relative(g, r)))
+        .collect();
+    let (gu, ru) = (&generated.uncertainty, &reference.uncertainty);
+    assert_eq!(gu.stiffness.is_some(), ru.stiffness.is_some());
+    for ((k, g), (_, r)) in generated.named_factors().into_iter().zip(reference.named_factors()) {
+        out.push((format!("uncertainty.{k}.left"), common::relative(&g.left, &r.left)));
+        out.push((format!("uncertainty.{k}.right"), common::relative(&g.right, &r.right)));
+    }
+    out
+}
+
+fn assert_close(label: &str, generated: &Matrices, reference: &Matrices) {
+    let diffs = compare(generated, reference);
+    assert_eq!(diffs.len(), 17 + 2 * generated.named_factors().len());
+    for (key, rel) in diffs {
+        println!("{label}: {key:<28} {rel:.3e}");
+        assert!(rel <= BOUND, "{label}: {key}: {rel:e}");
+    }
+}
+
+#[test]
+fn every_spec_matches_the_reference() {
+    let none = |_: &str| None;
+    assert_close("glimit.toml", &Matrices::from_model(&GLimit), &reference("glimit.toml", &none));
+    assert_close("stable.toml", &Matrices::from_model(&Stable {}), &reference("stable.toml", &none));
+    let quad = Quad { k_cool: 1.3, label: "test" };
+    let k = |n: &str| (n == "k_cool").then_some(1.3);
+    assert_close("quad.toml", &Matrices::from_model(&quad), &reference("quad.toml", &k));
+    let s = GLimitSymbolic::REFERENCE;
+    assert_close("glimit-symbolic.toml", &Matrices::from_model(&s), &reference("glimit-symbolic.toml", &|n| s.value(n)));
+    assert_eq!(quad.label, "test");
+}
+
+#[test]
+fn the_symbolic_spec_at_its_defaults_is_the_numeric_one() {
+    let a = Matrices::from_model(&GLimit);
+    let b = Matrices::from_model(&GLimitSymbolic::REFERENCE);
+    for (key, rel) in compare(&b, &a) {
+        assert!(rel <= BOUND, "{key}: {rel:e}");
+    }
+}
+
+#[test]
+fn numeric_specs_give_constants() {
+    const A: glimit::__private::nalgebra::SMatrix<f64, 12, 12> = GLimit::STATE_SPACE.a;
+    const MINV_K: glimit::__private::nalgebra::Matrix6<f64> = GLimit::MINV_K;
+    assert_eq!(A, GLimit.state_space().a);
+    assert_eq!(MINV_K, GLimit.minv_k());
+    assert_eq!(Stable::UNCERTAINTY, Stable {}.uncertainty());
+}
+
+#[test]
+fn the_checked_entry_point_reports_bad_runtime_values() {
+    let mut m = GLimitSymbolic::REFERENCE;
+    assert_eq!(m.check(), Ok(()));
+    assert!(m.try_state_space().is_ok());
+    m.mass = -1.0;
+    assert_eq!(m.check(), Err(ModelError::NonPositiveMass(-1.0)));
+    m.mass = f64::NAN;
+    assert_eq!(m.check(), Err(ModelError::NonFinite { what: "the field `mass`" }));
+    m = GLimitSymbolic::REFERENCE;
+    m.ixx = -0.5;
+    assert_eq!(m.try_state_space(), Err(ModelError::InertiaNotPositiveDefinite));
+    m = GLimitSymbolic::REFERENCE;
+    m.k_scale_1 = 1e308;
+    m.cm_x = 1e308;
+    assert_eq!(m.check(), Err(ModelError::Overflow));
+    assert_eq!(Quad { k_cool: f64::INFINITY, label: "" }.check(), Err(ModelError::NonFinite { what: "the field `k_cool`" }));
+}
+
+#[test]
+fn exporters_and_analysis_run_on_generated_models() {
+    let json = glimit::export::json(&GLimit);
+    let reference = glimit::export::json_matrices(&reference("glimit.toml", &|_| None));
+    let a: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let b: serde_json::Value = serde_json::from_str(&reference).unwrap();
+    assert_eq!(a.as_object().unwrap().keys().collect::<Vec<_>>(), b.as_object().unwrap().keys().collect::<Vec<_>>());
+    let modes = glimit::modes::modes(&GLimit.state_space().a).unwrap();
+    assert_eq!(modes.len(), 6);
+    assert!(glimit::export::matlab(&GLimit, "g-LIMIT").contains("sys = ss("));
+}
+
+fn draw() -> impl Strategy<Value = GLimitSymbolic> {
+    (
+        5.0..60.0f64,
+        prop::array::uniform3(0.2..2.0f64),
+        prop::array::uniform3(-0.05..0.05f64),
+        prop::array::uniform3(-0.15..0.15f64),
+        prop::array::uniform4(0.2..5.0f64),
+    )
+        .prop_map(|(mass, d, p, cm, s)| GLimitSymbolic {
+            mass,
+            ixx: d[0],
+            iyy: d[1],
+            izz: d[2],
+            ixy: p[0],
+            ixz: p[1],
+            iyz: p[2],
+            cm_x: cm[0],
+            cm_y: cm[1],
+            cm_z: cm[2],
+            k_scale_1: s[0],
+            k_scale_2: s[1],
+            c_scale_1: s[2],
+            c_scale_2: s[3],
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn random_parameters_match_the_reference(m in draw()) {
+        prop_assert_eq!(m.check(), Ok(()));
+        let reference = reference("glimit-symbolic.toml", &|n| m.value(n));
+        for (key, rel) in compare(&Matrices::from_model(&m), &reference) {
+            prop_assert!(rel <= BOUND, "{}: {:e}", key, rel);
+        }
+    }
+}
