@@ -19,6 +19,35 @@
 //! assert!(json.contains("\"minv_k\""));
 //! ```
 //!
+//! The derive unrolls the same equations at compile time into straight-line `const fn` code
+//! for a spec; struct fields named in the spec stay runtime symbols:
+//!
+//! ```
+//! use glimit::IsolatorModel;
+//!
+//! #[derive(glimit::IsolatorModel)]
+//! #[isolator(spec = "specs/quad.toml")] // relative to the crate's CARGO_MANIFEST_DIR
+//! pub struct Quad {
+//!     pub k_cool: f64, // `stiffness_scale = "k_cool"` in the spec
+//! }
+//!
+//! let m = Quad { k_cool: 1.2 };
+//! m.check().expect("valid runtime values");
+//! let ss = m.state_space(); // A (12x12), B1 (12x6), B2 (12x8), C, D1, D2: no allocation
+//! assert_eq!(ss.b2.ncols(), 8);
+//!
+//! // An all-numeric spec on a unit struct: every matrix is a constant.
+//! #[derive(glimit::IsolatorModel)]
+//! #[isolator(spec = "specs/glimit.toml")]
+//! pub struct GLimit;
+//! const A: glimit::__private::nalgebra::SMatrix<f64, 12, 12> = GLimit::STATE_SPACE.a;
+//! assert_eq!(A, GLimit.state_space().a);
+//! ```
+//!
+//! The infallible methods assume valid runtime values (mass > 0, inertia symmetric positive
+//! definite, everything finite); [`IsolatorModel::check`] and
+//! [`IsolatorModel::try_state_space`] say whether they are, with a typed [`ModelError`].
+//!
 //! With `default-features = false` the crate is `no_std` and allocation-free: the trait,
 //! the derive and the code it generates.
 
@@ -31,11 +60,13 @@ pub use glimit_runtime::*;
 /// What generated code refers to; not a public API.
 #[doc(hidden)]
 pub mod __private {
+    pub use core;
     pub use glimit_runtime::rows::{from_rows_f32, from_rows_f64};
     pub use glimit_runtime::trig::{cos_deg, cos_rad, sin_deg, sin_rad};
     pub use glimit_runtime::validate;
-    pub use glimit_runtime::{Factor, IsolatorModel, ModelError, SensorOutput, StateSpace, Uncertainty};
+    pub use glimit_runtime::{
+        Factor, IsolatorModel, ModelError, SensorOutput, StateSpace, Uncertainty,
+    };
     pub use libm;
     pub use nalgebra;
-    pub use core;
 }

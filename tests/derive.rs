@@ -87,12 +87,16 @@ impl GLimitSymbolic {
 const BOUND: f64 = 1e-12;
 
 fn spec(name: &str) -> Spec {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs").join(name);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("specs")
+        .join(name);
     Spec::from_path(&path).unwrap()
 }
 
 fn reference(name: &str, lookup: &dyn Fn(&str) -> Option<f64>) -> Matrices {
-    let config = spec(name).resolve(lookup, "test value").unwrap_or_else(|e| panic!("{e}"));
+    let config = spec(name)
+        .resolve(lookup, "test value")
+        .unwrap_or_else(|e| panic!("{e}"));
     Matrices::from_reference(&Reference::new(config).unwrap())
 }
 
@@ -106,9 +110,19 @@ fn compare(generated: &Matrices, reference: &Matrices) -> Vec<(String, f64)> {
         .collect();
     let (gu, ru) = (&generated.uncertainty, &reference.uncertainty);
     assert_eq!(gu.stiffness.is_some(), ru.stiffness.is_some());
-    for ((k, g), (_, r)) in generated.named_factors().into_iter().zip(reference.named_factors()) {
-        out.push((format!("uncertainty.{k}.left"), common::relative(&g.left, &r.left)));
-        out.push((format!("uncertainty.{k}.right"), common::relative(&g.right, &r.right)));
+    for ((k, g), (_, r)) in generated
+        .named_factors()
+        .into_iter()
+        .zip(reference.named_factors())
+    {
+        out.push((
+            format!("uncertainty.{k}.left"),
+            common::relative(&g.left, &r.left),
+        ));
+        out.push((
+            format!("uncertainty.{k}.right"),
+            common::relative(&g.right, &r.right),
+        ));
     }
     out
 }
@@ -125,13 +139,32 @@ fn assert_close(label: &str, generated: &Matrices, reference: &Matrices) {
 #[test]
 fn every_spec_matches_the_reference() {
     let none = |_: &str| None;
-    assert_close("glimit.toml", &Matrices::from_model(&GLimit), &reference("glimit.toml", &none));
-    assert_close("stable.toml", &Matrices::from_model(&Stable {}), &reference("stable.toml", &none));
-    let quad = Quad { k_cool: 1.3, label: "test" };
+    assert_close(
+        "glimit.toml",
+        &Matrices::from_model(&GLimit),
+        &reference("glimit.toml", &none),
+    );
+    assert_close(
+        "stable.toml",
+        &Matrices::from_model(&Stable {}),
+        &reference("stable.toml", &none),
+    );
+    let quad = Quad {
+        k_cool: 1.3,
+        label: "test",
+    };
     let k = |n: &str| (n == "k_cool").then_some(1.3);
-    assert_close("quad.toml", &Matrices::from_model(&quad), &reference("quad.toml", &k));
+    assert_close(
+        "quad.toml",
+        &Matrices::from_model(&quad),
+        &reference("quad.toml", &k),
+    );
     let s = GLimitSymbolic::REFERENCE;
-    assert_close("glimit-symbolic.toml", &Matrices::from_model(&s), &reference("glimit-symbolic.toml", &|n| s.value(n)));
+    assert_close(
+        "glimit-symbolic.toml",
+        &Matrices::from_model(&s),
+        &reference("glimit-symbolic.toml", &|n| s.value(n)),
+    );
     assert_eq!(quad.label, "test");
 }
 
@@ -161,15 +194,32 @@ fn the_checked_entry_point_reports_bad_runtime_values() {
     m.mass = -1.0;
     assert_eq!(m.check(), Err(ModelError::NonPositiveMass(-1.0)));
     m.mass = f64::NAN;
-    assert_eq!(m.check(), Err(ModelError::NonFinite { what: "the field `mass`" }));
+    assert_eq!(
+        m.check(),
+        Err(ModelError::NonFinite {
+            what: "the field `mass`"
+        })
+    );
     m = GLimitSymbolic::REFERENCE;
     m.ixx = -0.5;
-    assert_eq!(m.try_state_space(), Err(ModelError::InertiaNotPositiveDefinite));
+    assert_eq!(
+        m.try_state_space(),
+        Err(ModelError::InertiaNotPositiveDefinite)
+    );
     m = GLimitSymbolic::REFERENCE;
     m.k_scale_1 = 1e308;
     m.cm_x = 1e308;
     assert_eq!(m.check(), Err(ModelError::Overflow));
-    assert_eq!(Quad { k_cool: f64::INFINITY, label: "" }.check(), Err(ModelError::NonFinite { what: "the field `k_cool`" }));
+    assert_eq!(
+        Quad {
+            k_cool: f64::INFINITY,
+            label: ""
+        }
+        .check(),
+        Err(ModelError::NonFinite {
+            what: "the field `k_cool`"
+        })
+    );
 }
 
 #[test]
@@ -178,7 +228,10 @@ fn exporters_and_analysis_run_on_generated_models() {
     let reference = glimit::export::json_matrices(&reference("glimit.toml", &|_| None));
     let a: serde_json::Value = serde_json::from_str(&json).unwrap();
     let b: serde_json::Value = serde_json::from_str(&reference).unwrap();
-    assert_eq!(a.as_object().unwrap().keys().collect::<Vec<_>>(), b.as_object().unwrap().keys().collect::<Vec<_>>());
+    assert_eq!(
+        a.as_object().unwrap().keys().collect::<Vec<_>>(),
+        b.as_object().unwrap().keys().collect::<Vec<_>>()
+    );
     let modes = glimit::modes::modes(&GLimit.state_space().a).unwrap();
     assert_eq!(modes.len(), 6);
     assert!(glimit::export::matlab(&GLimit, "g-LIMIT").contains("sys = ss("));
@@ -220,5 +273,30 @@ proptest! {
         for (key, rel) in compare(&Matrices::from_model(&m), &reference) {
             prop_assert!(rel <= BOUND, "{}: {:e}", key, rel);
         }
+    }
+}
+
+/// Cargo rebuilds when a spec changes: the derive emits `include_bytes!` of the spec, so
+/// rustc lists it in this test binary's dep-info, which cargo consults for freshness.
+#[test]
+fn specs_are_tracked_for_rebuilds() {
+    let exe = std::env::current_exe().unwrap();
+    let dep_info = exe.with_extension("d");
+    let text = std::fs::read_to_string(&dep_info)
+        .unwrap_or_else(|e| panic!("no dep-info at {}: {e}", dep_info.display()));
+    for spec in [
+        "glimit.toml",
+        "stable.toml",
+        "quad.toml",
+        "glimit-symbolic.toml",
+    ] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("specs")
+            .join(spec);
+        assert!(
+            text.contains(&*path.to_string_lossy()),
+            "{} is not tracked",
+            path.display()
+        );
     }
 }

@@ -55,7 +55,10 @@ pub fn parse(input: &DeriveInput) -> Result<Container, syn::Error> {
                 (fields, fieldless)
             }
             Fields::Unit => (Vec::new(), Some(quote::quote!(#ident))),
-            Fields::Unnamed(u) => (Vec::new(), u.unnamed.is_empty().then(|| quote::quote!(#ident()))),
+            Fields::Unnamed(u) => (
+                Vec::new(),
+                u.unnamed.is_empty().then(|| quote::quote!(#ident())),
+            ),
         },
         Data::Enum(e) => {
             errors.push(syn::Error::new(
@@ -95,12 +98,19 @@ pub fn parse(input: &DeriveInput) -> Result<Container, syn::Error> {
                 let s = match ty.to_string().as_str() {
                     "f64" => ScalarType::F64,
                     "f32" => ScalarType::F32,
-                    _ => return Err(syn::Error::new(ty.span(), "the scalar type must be `f64` or `f32`")),
+                    _ => {
+                        return Err(syn::Error::new(
+                            ty.span(),
+                            "the scalar type must be `f64` or `f32`",
+                        ));
+                    }
                 };
                 scalar = Some((s, ty.span()));
                 Ok(())
             } else {
-                Err(meta.error("unknown isolator attribute: expected `spec = \"...\"` or `scalar = f64 | f32`"))
+                Err(meta.error(
+                    "unknown isolator attribute: expected `spec = \"...\"` or `scalar = f64 | f32`",
+                ))
             }
         });
         if let Err(e) = result {

@@ -105,7 +105,11 @@ impl Builder<'_, '_> {
     /// mean, J = sum J_i + m_i (|d_i|^2 I - d_i d_i^T) with d_i = r_ci - r_c.
     fn composite(&mut self, bodies: &[Rigid]) -> Rigid {
         if let [only] = bodies {
-            return Rigid { mass: only.mass, cm: only.cm, inertia: only.inertia.clone() };
+            return Rigid {
+                mass: only.mass,
+                cm: only.cm,
+                inertia: only.inertia.clone(),
+            };
         }
         let g = &mut *self.alg.g;
         let mut mass = g.constant(0.0);
@@ -114,9 +118,9 @@ impl Builder<'_, '_> {
         }
         let mut cm = [g.constant(0.0); 3];
         for b in bodies {
-            for k in 0..3 {
-                let p = g.mul(b.cm[k], b.mass);
-                cm[k] = g.add(cm[k], p);
+            for (c, r) in cm.iter_mut().zip(b.cm) {
+                let p = g.mul(r, b.mass);
+                *c = g.add(*c, p);
             }
         }
         for c in &mut cm {
@@ -134,7 +138,11 @@ impl Builder<'_, '_> {
             for i in 0..3 {
                 for j in 0..3 {
                     let outer = g.mul(d[i], d[j]);
-                    let shift = if i == j { g.sub(dd, outer) } else { g.neg(outer) };
+                    let shift = if i == j {
+                        g.sub(dd, outer)
+                    } else {
+                        g.neg(outer)
+                    };
                     let shift = g.mul(shift, b.mass);
                     let term = g.add(b.inertia.at(i, j), shift);
                     let sum = g.add(inertia.at(i, j), term);
@@ -189,7 +197,11 @@ impl Builder<'_, '_> {
             return (self.alg.g.constant(sin), self.alg.g.constant(cos));
         }
         let a = self.s(s);
-        let (fs, fc) = if deg { (Trig::SinDeg, Trig::CosDeg) } else { (Trig::SinRad, Trig::CosRad) };
+        let (fs, fc) = if deg {
+            (Trig::SinDeg, Trig::CosDeg)
+        } else {
+            (Trig::SinRad, Trig::CosRad)
+        };
         (self.alg.g.trig(fs, a), self.alg.g.trig(fc, a))
     }
 }
@@ -197,7 +209,10 @@ impl Builder<'_, '_> {
 /// Builds every matrix of the contract for `spec`; `scalar` turns a spec scalar into a node
 /// (a constant, or the parameter of the field it names).
 pub fn build(g: &mut Graph, spec: &Spec, scalar: &dyn Fn(&mut Graph, &Scalar) -> Id) -> Model {
-    let mut b = Builder { alg: Alg { g }, scalar };
+    let mut b = Builder {
+        alg: Alg { g },
+        scalar,
+    };
 
     // The bodies and their composite: the TM's M, r_c, I_m.
     let platform = b.body(&spec.platform);
@@ -209,7 +224,11 @@ pub fn build(g: &mut Graph, spec: &Spec, scalar: &dyn Fn(&mut Graph, &Scalar) ->
     }
     let checks = checks
         .into_iter()
-        .map(|(what, i)| BodyCheck { what, mass: bodies[i].mass, inertia: bodies[i].inertia.clone() })
+        .map(|(what, i)| BodyCheck {
+            what,
+            mass: bodies[i].mass,
+            inertia: bodies[i].inertia.clone(),
+        })
         .collect();
     let body = b.composite(&bodies);
 
@@ -223,8 +242,16 @@ pub fn build(g: &mut Graph, spec: &Spec, scalar: &dyn Fn(&mut Graph, &Scalar) ->
             let (zero, one) = (g.constant(0.0), g.constant(1.0));
             let nsin = g.neg(sin);
             // C_m of eq. (24) and S^T of eq. (42): C_m S^T = [[cos, 0], [sin, 0], [0, 1]].
-            let cm = Mat { rows: 3, cols: 3, e: vec![cos, nsin, zero, sin, cos, zero, zero, zero, one] };
-            let st = Mat { rows: 3, cols: 2, e: vec![one, zero, zero, zero, zero, one] };
+            let cm = Mat {
+                rows: 3,
+                cols: 3,
+                e: vec![cos, nsin, zero, sin, cos, zero, zero, zero, one],
+            };
+            let st = Mat {
+                rows: 3,
+                cols: 2,
+                e: vec![one, zero, zero, zero, zero, one],
+            };
             let cs = b.alg.mul(&cm, &st);
             ModuleGeom {
                 cs,
@@ -275,7 +302,10 @@ pub fn build(g: &mut Graph, spec: &Spec, scalar: &dyn Fn(&mut Graph, &Scalar) ->
         let p = alg.rigid_point_map(&u.attach);
         let r_fu = alg.vsub(&u.attach, &body.cm);
         let r_fu_skew = alg.skew(&r_fu);
-        for (coef, acc) in [(&u.damping, &mut damping_matrix), (&u.stiffness, &mut stiffness_matrix)] {
+        for (coef, acc) in [
+            (&u.damping, &mut damping_matrix),
+            (&u.stiffness, &mut stiffness_matrix),
+        ] {
             let gp = alg.mul(coef, &p);
             let arm = alg.mul(&r_fu_skew, &gp);
             let mut term = alg.zeros(6, 6);

@@ -82,7 +82,11 @@ impl Printer<'_> {
                 uses[id.0 as usize] += 1;
             }
         }
-        let mut body = Body { p: self, names: vec![None; g.len()], out: String::new() };
+        let mut body = Body {
+            p: self,
+            names: vec![None; g.len()],
+            out: String::new(),
+        };
         let mut next = 0;
         for i in 0..g.len() {
             let node = g.node(Id(i as u32));
@@ -103,7 +107,11 @@ impl Printer<'_> {
                 .collect();
             let zero = self.literal(0.0).0;
             let mutable = if nonzero.is_empty() { "" } else { "mut " };
-            let _ = writeln!(body.out, "let {mutable}{name} = [[{zero}; {}]; {}];", m.cols, m.rows);
+            let _ = writeln!(
+                body.out,
+                "let {mutable}{name} = [[{zero}; {}]; {}];",
+                m.cols, m.rows
+            );
             for (i, j, id) in nonzero {
                 let (expr, _) = body.expr(id);
                 let _ = writeln!(body.out, "{name}[{i}][{j}] = {expr};");
@@ -125,7 +133,14 @@ impl Body<'_, '_> {
             Node::Param(i) => (format!("self.{}", p.fields[i as usize]), ATOM),
             Node::Neg(a) => {
                 let (e, prec) = self.expr(a);
-                (if prec < UNARY { format!("-({e})") } else { format!("-{e}") }, UNARY)
+                (
+                    if prec < UNARY {
+                        format!("-({e})")
+                    } else {
+                        format!("-{e}")
+                    },
+                    UNARY,
+                )
             }
             Node::Add(a, b) => (self.binary(a, "+", b, ADD), ADD),
             Node::Sub(a, b) => (self.binary(a, "-", b, ADD), ADD),
@@ -150,7 +165,11 @@ impl Body<'_, '_> {
         let (ea, pa) = self.expr(a);
         let (eb, pb) = self.expr(b);
         let ea = if pa < prec { format!("({ea})") } else { ea };
-        let eb = if pb <= prec && pb != UNARY { format!("({eb})") } else { eb };
+        let eb = if pb <= prec && pb != UNARY {
+            format!("({eb})")
+        } else {
+            eb
+        };
         format!("{ea} {op} {eb}")
     }
 }
@@ -160,7 +179,11 @@ mod tests {
     use super::*;
 
     fn printer<'a>(g: &'a Graph, fields: &'a [String]) -> Printer<'a> {
-        Printer { g, fields, scalar: ScalarType::F64 }
+        Printer {
+            g,
+            fields,
+            scalar: ScalarType::F64,
+        }
     }
 
     #[test]
@@ -171,7 +194,11 @@ mod tests {
         let s = g.add(xy, z);
         let t = g.sub(xy, s);
         let fields = vec!["x".to_string(), "y".to_string(), "z".to_string()];
-        let m = Mat { rows: 1, cols: 3, e: vec![s, t, g.constant(0.0)] };
+        let m = Mat {
+            rows: 1,
+            cols: 3,
+            e: vec![s, t, g.constant(0.0)],
+        };
         let code = printer(&g, &fields).body(&[("m", &m)]);
         assert_eq!(
             code,
@@ -191,10 +218,20 @@ mod tests {
         let neg = g.neg(z);
         let h = g.div(x, neg);
         let fields = vec!["x".to_string(), "y".to_string(), "z".to_string()];
-        let m = Mat { rows: 1, cols: 3, e: vec![e, f, h] };
+        let m = Mat {
+            rows: 1,
+            cols: 3,
+            e: vec![e, f, h],
+        };
         let code = printer(&g, &fields).body(&[("m", &m)]);
-        assert!(code.contains("m[0][0] = self.x - (self.y - self.z);"), "{code}");
-        assert!(code.contains("m[0][1] = self.z * (self.x + self.y);"), "{code}");
+        assert!(
+            code.contains("m[0][0] = self.x - (self.y - self.z);"),
+            "{code}"
+        );
+        assert!(
+            code.contains("m[0][1] = self.z * (self.x + self.y);"),
+            "{code}"
+        );
         assert!(code.contains("m[0][2] = -(self.x / self.z);"), "{code}");
     }
 }

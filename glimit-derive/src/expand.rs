@@ -64,7 +64,11 @@ fn expand(input: &DeriveInput) -> Result<TokenStream, Failure> {
     let bytes = std::fs::read(&path).map_err(|e| {
         syn::Error::new(
             container.spec.span(),
-            format!("cannot read the spec `{}` (from {}): {e}", relative, path.display()),
+            format!(
+                "cannot read the spec `{}` (from {}): {e}",
+                relative,
+                path.display()
+            ),
         )
     })?;
     let include = path.to_string_lossy().into_owned();
@@ -112,7 +116,9 @@ pub fn expand_spec(
     let mut errors: Vec<syn::Error> = Vec::new();
     let struct_name = container.ident.to_string();
     for s in spec.scalars() {
-        let ScalarValue::Param(name) = &s.value else { continue };
+        let ScalarValue::Param(name) = &s.value else {
+            continue;
+        };
         if container.fields.iter().any(|f| &f.name == name) {
             if !fields.contains(name) {
                 fields.push(name.clone());
@@ -161,26 +167,55 @@ pub fn expand_spec(
     let plain_model = build::build(&mut plain, &spec, &param_of);
 
     let ops = (
-        g.count(&g.reachable(state_space_outputs(&model).iter().flat_map(|(_, m)| m.e.clone()))),
-        plain.count(&plain.reachable(state_space_outputs(&plain_model).iter().flat_map(|(_, m)| m.e.clone()))),
+        g.count(
+            &g.reachable(
+                state_space_outputs(&model)
+                    .iter()
+                    .flat_map(|(_, m)| m.e.clone()),
+            ),
+        ),
+        plain.count(
+            &plain.reachable(
+                state_space_outputs(&plain_model)
+                    .iter()
+                    .flat_map(|(_, m)| m.e.clone()),
+            ),
+        ),
     );
     let code = emit(container, &spec, &g, &model, &fields, scalar, include);
     let code: TokenStream = code.parse().map_err(|e| {
-        fail(syn::Error::new(container.spec.span(), format!("internal error: generated code does not parse: {e}")))
+        fail(syn::Error::new(
+            container.spec.span(),
+            format!("internal error: generated code does not parse: {e}"),
+        ))
     })?;
-    Ok(Generated { code, state_space_ops: ops })
+    Ok(Generated {
+        code,
+        state_space_ops: ops,
+    })
 }
 
-fn scalar_type(container: &Container, fields: &[String], errors: &mut Vec<syn::Error>) -> ScalarType {
+fn scalar_type(
+    container: &Container,
+    fields: &[String],
+    errors: &mut Vec<syn::Error>,
+) -> ScalarType {
     let type_of = |ty: &syn::Type| match ty {
         syn::Type::Path(p) if p.qself.is_none() && p.path.is_ident("f64") => Some(ScalarType::F64),
         syn::Type::Path(p) if p.qself.is_none() && p.path.is_ident("f32") => Some(ScalarType::F32),
         _ => None,
     };
-    let named: Vec<&attr::Field> = container.fields.iter().filter(|f| fields.contains(&f.name)).collect();
+    let named: Vec<&attr::Field> = container
+        .fields
+        .iter()
+        .filter(|f| fields.contains(&f.name))
+        .collect();
     let scalar = match container.scalar {
         Some((s, _)) => s,
-        None => named.iter().find_map(|f| type_of(&f.ty)).unwrap_or(ScalarType::F64),
+        None => named
+            .iter()
+            .find_map(|f| type_of(&f.ty))
+            .unwrap_or(ScalarType::F64),
     };
     for f in named {
         if type_of(&f.ty) != Some(scalar) {
@@ -198,7 +233,14 @@ fn scalar_type(container: &Container, fields: &[String], errors: &mut Vec<syn::E
 }
 
 fn state_space_outputs(m: &Model) -> Vec<(&'static str, &Mat)> {
-    vec![("a", &m.a), ("b1", &m.b1), ("b2", &m.b2), ("c", &m.c), ("d1", &m.d1), ("d2", &m.d2)]
+    vec![
+        ("a", &m.a),
+        ("b1", &m.b1),
+        ("b2", &m.b2),
+        ("c", &m.c),
+        ("d1", &m.d1),
+        ("d2", &m.d2),
+    ]
 }
 
 /// One generated inherent method.
@@ -223,13 +265,15 @@ fn emit(
     let name = container.ident.to_string();
     let (n, u) = (model.n, model.u);
     let (nu, ny, ns, ng) = (2 * n, 2 * n + 6, 4 * n, 3 * u);
-    let smat = |r: usize, c: usize| format!("::glimit::__private::nalgebra::SMatrix<{t}, {r}, {c}>");
+    let smat =
+        |r: usize, c: usize| format!("::glimit::__private::nalgebra::SMatrix<{t}, {r}, {c}>");
     let rows = |local: &str| format!("::glimit::__private::from_rows_{t}({local})");
-    let constness = if (0..g.len()).any(|i| matches!(g.node(crate::graph::Id(i as u32)), Node::Trig(..))) {
-        ""
-    } else {
-        "const "
-    };
+    let constness =
+        if (0..g.len()).any(|i| matches!(g.node(crate::graph::Id(i as u32)), Node::Trig(..))) {
+            ""
+        } else {
+            "const "
+        };
     let single = |name: &'static str, doc: &'static str, m: &Mat| Method {
         name,
         doc,
@@ -237,40 +281,105 @@ fn emit(
         outputs: vec![("m", m.clone())],
         result: rows("m"),
     };
-    let factor = |l: &str, r: &str| format!("::glimit::__private::Factor {{ left: {}, right: {} }}", rows(l), rows(r));
+    let factor = |l: &str, r: &str| {
+        format!(
+            "::glimit::__private::Factor {{ left: {}, right: {} }}",
+            rows(l),
+            rows(r)
+        )
+    };
     let mut unc_outputs = Vec::new();
-    let optional = |key: &str, pair: &Option<(Mat, Mat)>, outputs: &mut Vec<(&'static str, Mat)>, l: &'static str, r: &'static str| match pair {
+    let optional = |key: &str,
+                    pair: &Option<(Mat, Mat)>,
+                    outputs: &mut Vec<(&'static str, Mat)>,
+                    l: &'static str,
+                    r: &'static str| match pair {
         Some((left, right)) => {
             outputs.push((l, left.clone()));
             outputs.push((r, right.clone()));
-            format!("{key}: ::glimit::__private::core::option::Option::Some({})", factor(l, r))
+            format!(
+                "{key}: ::glimit::__private::core::option::Option::Some({})",
+                factor(l, r)
+            )
         }
         None => format!("{key}: ::glimit::__private::core::option::Option::None"),
     };
-    let stiffness = optional("stiffness", &model.stiffness, &mut unc_outputs, "k_left", "k_right");
-    let damping = optional("damping", &model.damping, &mut unc_outputs, "c_left", "c_right");
+    let stiffness = optional(
+        "stiffness",
+        &model.stiffness,
+        &mut unc_outputs,
+        "k_left",
+        "k_right",
+    );
+    let damping = optional(
+        "damping",
+        &model.damping,
+        &mut unc_outputs,
+        "c_left",
+        "c_right",
+    );
     unc_outputs.push(("cg_left", model.cg.0.clone()));
     unc_outputs.push(("cg_right", model.cg.1.clone()));
     unc_outputs.push(("b_left", model.cg_input.0.clone()));
     unc_outputs.push(("b_right", model.cg_input.1.clone()));
     let methods = vec![
-        single("mass_matrix", "M_X, the mass matrix of eq. (60a).", &model.mass_matrix),
-        single("damping_matrix", "C_X, the damping matrix of eq. (60b).", &model.damping_matrix),
-        single("stiffness_matrix", "K_X, the stiffness matrix of eq. (60c).", &model.stiffness_matrix),
-        single("minv_k", "M_X^-1 K_X (eq. 75), with the closed-form M_X^-1 of eq. (83).", &model.minv_k),
-        single("minv_c", "M_X^-1 C_X (eq. 75), with the closed-form M_X^-1 of eq. (83).", &model.minv_c),
-        single("position_sensor", "T_X^P, the position-sensor map dP = T_X^P X of eq. (74).", &model.position_sensor),
-        single("accel_sensor", "T_X^A, the accelerometer map A = T_X^A X'' + A_1 R0'' of eq. (69).", &model.accel_sensor),
-        single("accel_base", "A_1, the base-acceleration term of eq. (69).", &model.accel_base),
+        single(
+            "mass_matrix",
+            "M_X, the mass matrix of eq. (60a).",
+            &model.mass_matrix,
+        ),
+        single(
+            "damping_matrix",
+            "C_X, the damping matrix of eq. (60b).",
+            &model.damping_matrix,
+        ),
+        single(
+            "stiffness_matrix",
+            "K_X, the stiffness matrix of eq. (60c).",
+            &model.stiffness_matrix,
+        ),
+        single(
+            "minv_k",
+            "M_X^-1 K_X (eq. 75), with the closed-form M_X^-1 of eq. (83).",
+            &model.minv_k,
+        ),
+        single(
+            "minv_c",
+            "M_X^-1 C_X (eq. 75), with the closed-form M_X^-1 of eq. (83).",
+            &model.minv_c,
+        ),
+        single(
+            "position_sensor",
+            "T_X^P, the position-sensor map dP = T_X^P X of eq. (74).",
+            &model.position_sensor,
+        ),
+        single(
+            "accel_sensor",
+            "T_X^A, the accelerometer map A = T_X^A X'' + A_1 R0'' of eq. (69).",
+            &model.accel_sensor,
+        ),
+        single(
+            "accel_base",
+            "A_1, the base-acceleration term of eq. (69).",
+            &model.accel_base,
+        ),
         Method {
             name: "state_space",
             doc: "The plant of eq. (76), x_p' = A x_p + B1 w + B2 u, y_p = C x_p + D1 w + D2 u \
                   (errata E1, E2).",
             ret: format!("::glimit::__private::StateSpace<{t}, {nu}, {ny}>"),
-            outputs: state_space_outputs(model).into_iter().map(|(k, m)| (k, m.clone())).collect(),
+            outputs: state_space_outputs(model)
+                .into_iter()
+                .map(|(k, m)| (k, m.clone()))
+                .collect(),
             result: format!(
                 "::glimit::__private::StateSpace {{ a: {}, b1: {}, b2: {}, c: {}, d1: {}, d2: {} }}",
-                rows("a"), rows("b1"), rows("b2"), rows("c"), rows("d1"), rows("d2")
+                rows("a"),
+                rows("b1"),
+                rows("b2"),
+                rows("c"),
+                rows("d1"),
+                rows("d2")
             ),
         },
         Method {
@@ -284,7 +393,9 @@ fn emit(
             ],
             result: format!(
                 "::glimit::__private::SensorOutput {{ c: {}, d1: {}, d2: {} }}",
-                rows("c"), rows("d1"), rows("d2")
+                rows("c"),
+                rows("d1"),
+                rows("d2")
             ),
         },
         Method {
@@ -309,7 +420,11 @@ fn emit(
             "#[doc = \" The spec, so that cargo rebuilds when it changes.\"] const _: &[u8] = ::glimit::__private::core::include_bytes!({path:?});\n"
         ));
     }
-    let doc_spec = format!(" Generated by `#[derive(IsolatorModel)]` from `{}` ({}).", container.spec.value(), spec.name);
+    let doc_spec = format!(
+        " Generated by `#[derive(IsolatorModel)]` from `{}` ({}).",
+        container.spec.value(),
+        spec.name
+    );
     out.push_str(&format!(
         "#[automatically_derived] #[allow(clippy::approx_constant, clippy::excessive_precision, \
          clippy::too_many_lines, clippy::unreadable_literal, clippy::neg_multiply)] impl {name} {{\n"
@@ -347,11 +462,17 @@ fn emit(
         ));
     }
     for (k, body) in model.bodies.iter().enumerate() {
-        let symbolic = std::iter::once(body.mass).chain(body.inertia.e.iter().copied()).any(|id| g.value(id).is_none());
+        let symbolic = std::iter::once(body.mass)
+            .chain(body.inertia.e.iter().copied())
+            .any(|id| g.value(id).is_none());
         if !symbolic {
             continue;
         }
-        let mass = Mat { rows: 1, cols: 1, e: vec![body.mass] };
+        let mass = Mat {
+            rows: 1,
+            cols: 1,
+            e: vec![body.mass],
+        };
         let code = printer.body(&[("mass", &mass), ("inertia", &body.inertia)]);
         check.push_str(&format!(
             "{{ // {what}\n{code}let inertia = ::glimit::__private::nalgebra::Matrix3::<f64>::from_fn(|i, j| inertia[i][j] as f64);\n\
@@ -376,7 +497,10 @@ fn emit(
          fn check(&self) -> ::glimit::__private::core::result::Result<(), ::glimit::__private::ModelError> {{\n{check}\n}}\n"
     ));
     for m in &methods {
-        out.push_str(&format!("fn {0}(&self) -> {1} {{ Self::{0}(self) }}\n", m.name, m.ret));
+        out.push_str(&format!(
+            "fn {0}(&self) -> {1} {{ Self::{0}(self) }}\n",
+            m.name, m.ret
+        ));
     }
     out.push_str("}\n};\n");
     out

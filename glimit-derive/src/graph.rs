@@ -124,12 +124,20 @@ impl Default for Graph {
 impl Graph {
     /// An empty, optimizing graph.
     pub fn new() -> Graph {
-        Graph { nodes: Vec::new(), memo: HashMap::new(), optimize: true, overflowed: false }
+        Graph {
+            nodes: Vec::new(),
+            memo: HashMap::new(),
+            optimize: true,
+            overflowed: false,
+        }
     }
 
     /// A graph that neither folds nor shares (for operation counts of the plain algebra).
     pub fn plain() -> Graph {
-        Graph { optimize: false, ..Graph::new() }
+        Graph {
+            optimize: false,
+            ..Graph::new()
+        }
     }
 
     /// The node behind an id.
@@ -148,10 +156,10 @@ impl Graph {
     }
 
     fn intern(&mut self, node: Node) -> Id {
-        if self.optimize {
-            if let Some(&id) = self.memo.get(&node) {
-                return id;
-            }
+        if self.optimize
+            && let Some(&id) = self.memo.get(&node)
+        {
+            return id;
         }
         let id = Id(self.nodes.len() as u32);
         self.nodes.push(node);
@@ -309,12 +317,12 @@ impl Graph {
             // A negative constant factor becomes a negation of the positive one, so that
             // `-2 x` and `2 x` share their product.
             for (c, other) in [(a, b), (b, a)] {
-                if let Some(x) = self.value(c) {
-                    if x < 0.0 {
-                        let pos = self.constant(-x);
-                        let p = self.mul(pos, other);
-                        return self.neg(p);
-                    }
+                if let Some(x) = self.value(c)
+                    && x < 0.0
+                {
+                    let pos = self.constant(-x);
+                    let p = self.mul(pos, other);
+                    return self.neg(p);
                 }
             }
             let (a, b) = if a <= b { (a, b) } else { (b, a) };
@@ -328,10 +336,10 @@ impl Graph {
     /// `a / c = a * (1/c)` is *not* applied (it would change the last bit).
     pub fn div(&mut self, a: Id, b: Id) -> Id {
         if self.optimize {
-            if let (Some(x), Some(y)) = (self.value(a), self.value(b)) {
-                if y != 0.0 {
-                    return self.constant(x / y);
-                }
+            if let (Some(x), Some(y)) = (self.value(a), self.value(b))
+                && y != 0.0
+            {
+                return self.constant(x / y);
             }
             if self.is(a, 0.0) {
                 return self.constant(0.0);
@@ -452,7 +460,12 @@ mod tests {
     #[test]
     fn rules() {
         let (mut g, x, y) = setup();
-        let (zero, one, m1, two) = (g.constant(0.0), g.constant(1.0), g.constant(-1.0), g.constant(2.0));
+        let (zero, one, m1, two) = (
+            g.constant(0.0),
+            g.constant(1.0),
+            g.constant(-1.0),
+            g.constant(2.0),
+        );
         let three = g.constant(3.0);
         let nx = g.neg(x);
         let ny = g.neg(y);
@@ -535,6 +548,12 @@ mod tests {
         let dead = g.mul(x, y);
         let mask = g.reachable([live]);
         assert!(mask[live.0 as usize] && !mask[dead.0 as usize]);
-        assert_eq!(g.count(&mask), OpCount { adds: 1, ..OpCount::default() });
+        assert_eq!(
+            g.count(&mask),
+            OpCount {
+                adds: 1,
+                ..OpCount::default()
+            }
+        );
     }
 }

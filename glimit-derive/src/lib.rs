@@ -2,9 +2,9 @@
 //!
 //! Use it through the `glimit` facade (`#[derive(glimit::IsolatorModel)]`), which provides
 //! the paths the generated code needs. The logic is plain `proc_macro2` code in the modules
-//! below, in pipeline order: [`attr`] (the attribute and the struct), the shared spec reader
-//! of `glimit-runtime`, [`build`] (the TM's algebra over the expression [`graph`] via
-//! [`sym`]), [`emit`] (schedule and print) and [`expand`] (the whole, and errors).
+//! below, in pipeline order: `attr` (the attribute and the struct), the shared spec reader
+//! of `glimit-runtime`, `build` (the TM's algebra over the expression `graph` via
+//! `sym`), `emit` (schedule and print) and `expand` (the whole, and errors).
 
 #![warn(missing_docs)]
 

@@ -39,14 +39,24 @@ impl Mat {
 
     /// The `rows x cols` block at (r, c).
     pub fn block(&self, r: usize, c: usize, rows: usize, cols: usize) -> Mat {
-        let e = (0..rows).flat_map(|i| (0..cols).map(move |j| (i, j))).map(|(i, j)| self.at(r + i, c + j)).collect();
+        let e = (0..rows)
+            .flat_map(|i| (0..cols).map(move |j| (i, j)))
+            .map(|(i, j)| self.at(r + i, c + j))
+            .collect();
         Mat { rows, cols, e }
     }
 
     /// The transpose.
     pub fn t(&self) -> Mat {
-        let e = (0..self.cols).flat_map(|j| (0..self.rows).map(move |i| (i, j))).map(|(i, j)| self.at(i, j)).collect();
-        Mat { rows: self.cols, cols: self.rows, e }
+        let e = (0..self.cols)
+            .flat_map(|j| (0..self.rows).map(move |i| (i, j)))
+            .map(|(i, j)| self.at(i, j))
+            .collect();
+        Mat {
+            rows: self.cols,
+            cols: self.rows,
+            e,
+        }
     }
 }
 
@@ -60,7 +70,11 @@ impl Alg<'_> {
     /// The zero matrix.
     pub fn zeros(&mut self, rows: usize, cols: usize) -> Mat {
         let z = self.g.constant(0.0);
-        Mat { rows, cols, e: vec![z; rows * cols] }
+        Mat {
+            rows,
+            cols,
+            e: vec![z; rows * cols],
+        }
     }
 
     /// The identity.
@@ -92,8 +106,16 @@ impl Alg<'_> {
 
     fn zip(&mut self, a: &Mat, b: &Mat, f: fn(&mut Graph, Id, Id) -> Id) -> Mat {
         assert_eq!((a.rows, a.cols), (b.rows, b.cols), "shapes");
-        let e = a.e.iter().zip(&b.e).map(|(x, y)| f(self.g, *x, *y)).collect();
-        Mat { rows: a.rows, cols: a.cols, e }
+        let e =
+            a.e.iter()
+                .zip(&b.e)
+                .map(|(x, y)| f(self.g, *x, *y))
+                .collect();
+        Mat {
+            rows: a.rows,
+            cols: a.cols,
+            e,
+        }
     }
 
     /// `a + b`.
@@ -109,31 +131,51 @@ impl Alg<'_> {
     /// `-a`.
     pub fn neg(&mut self, a: &Mat) -> Mat {
         let e = a.e.iter().map(|x| self.g.neg(*x)).collect();
-        Mat { rows: a.rows, cols: a.cols, e }
+        Mat {
+            rows: a.rows,
+            cols: a.cols,
+            e,
+        }
     }
 
     /// `s a`.
     pub fn scale(&mut self, s: Id, a: &Mat) -> Mat {
         let e = a.e.iter().map(|x| self.g.mul(s, *x)).collect();
-        Mat { rows: a.rows, cols: a.cols, e }
+        Mat {
+            rows: a.rows,
+            cols: a.cols,
+            e,
+        }
     }
 
     /// A column vector as a 3x1 matrix.
     #[cfg(test)]
     pub fn col(&mut self, v: &Vec3) -> Mat {
-        Mat { rows: 3, cols: 1, e: v.to_vec() }
+        Mat {
+            rows: 3,
+            cols: 1,
+            e: v.to_vec(),
+        }
     }
 
     /// `a - b` of vectors.
     pub fn vsub(&mut self, a: &Vec3, b: &Vec3) -> Vec3 {
-        [self.g.sub(a[0], b[0]), self.g.sub(a[1], b[1]), self.g.sub(a[2], b[2])]
+        [
+            self.g.sub(a[0], b[0]),
+            self.g.sub(a[1], b[1]),
+            self.g.sub(a[2], b[2]),
+        ]
     }
 
     /// r~, the skew matrix of eq. (8).
     pub fn skew(&mut self, r: &Vec3) -> Mat {
         let z = self.g.constant(0.0);
         let n = [self.g.neg(r[0]), self.g.neg(r[1]), self.g.neg(r[2])];
-        Mat { rows: 3, cols: 3, e: vec![z, n[2], r[1], r[2], z, n[0], n[1], r[0], z] }
+        Mat {
+            rows: 3,
+            cols: 3,
+            e: vec![z, n[2], r[1], r[2], z, n[0], n[1], r[0], z],
+        }
     }
 
     /// [I_3, -r~] (eqs. 31, 67, 72).
@@ -158,7 +200,11 @@ impl Alg<'_> {
             let p = g.mul(a(r0, c0), a(r1, c1));
             let q = g.mul(a(r0, c1), a(r1, c0));
             let minor = g.sub(p, q);
-            if (i + j) % 2 == 0 { minor } else { g.neg(minor) }
+            if (i + j).is_multiple_of(2) {
+                minor
+            } else {
+                g.neg(minor)
+            }
         };
         let mut c = self.zeros(3, 3);
         for i in 0..3 {
@@ -210,7 +256,11 @@ mod tests {
     fn symbolic_inverse_inverts() {
         let mut g = Graph::new();
         let p: Vec<Id> = (0..6).map(|i| g.param(i)).collect();
-        let m = Mat { rows: 3, cols: 3, e: vec![p[0], p[3], p[4], p[3], p[1], p[5], p[4], p[5], p[2]] };
+        let m = Mat {
+            rows: 3,
+            cols: 3,
+            e: vec![p[0], p[3], p[4], p[3], p[1], p[5], p[4], p[5], p[2]],
+        };
         let mut alg = Alg { g: &mut g };
         let inv = alg.inverse3(&m);
         let prod = alg.mul(&m, &inv);

@@ -14,7 +14,10 @@ fn container_for(file: &str, text: &str) -> attr::Container {
         .map(|n| syn::Ident::new(n, proc_macro2::Span::call_site()))
         .collect();
     let input: syn::DeriveInput = if fields.is_empty() {
-        syn::parse_quote!(#[isolator(spec = #file)] pub struct Model;)
+        syn::parse_quote!(
+            #[isolator(spec = #file)]
+            pub struct Model;
+        )
     } else {
         syn::parse_quote!(#[isolator(spec = #file)] pub struct Model { #(pub #fields: f64,)* })
     };
@@ -25,7 +28,8 @@ fn generate(path: &Path) -> String {
     let text = std::fs::read_to_string(path).unwrap();
     let name = format!("specs/{}", path.file_name().unwrap().to_string_lossy());
     let container = container_for(&name, &text);
-    let generated = expand_spec(&container, &name, text.as_bytes(), None).unwrap_or_else(|f| panic!("{}", f.error));
+    let generated = expand_spec(&container, &name, text.as_bytes(), None)
+        .unwrap_or_else(|f| panic!("{}", f.error));
     let file: syn::File = syn::parse2(generated.code).expect("generated code parses as a file");
     prettyplease::unparse(&file)
 }
@@ -49,11 +53,19 @@ fn state_space_operation_counts() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/glimit-symbolic.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     let container = container_for("specs/glimit-symbolic.toml", &text);
-    let generated = expand_spec(&container, "specs/glimit-symbolic.toml", text.as_bytes(), None)
-        .unwrap_or_else(|f| panic!("{}", f.error));
+    let generated = expand_spec(
+        &container,
+        "specs/glimit-symbolic.toml",
+        text.as_bytes(),
+        None,
+    )
+    .unwrap_or_else(|f| panic!("{}", f.error));
     let (ops, plain) = generated.state_space_ops;
     println!("generated state_space(): {ops:?}\nplain evaluation of the same algebra: {plain:?}");
     insta::assert_debug_snapshot!((ops, plain));
     // Folding and sharing must pay: far fewer operations than the plain algebra.
-    assert!(ops.muls * 3 < plain.muls && ops.adds * 3 < plain.adds, "{ops:?} vs {plain:?}");
+    assert!(
+        ops.muls * 3 < plain.muls && ops.adds * 3 < plain.adds,
+        "{ops:?} vs {plain:?}"
+    );
 }

@@ -8,7 +8,9 @@ use nalgebra::{ArrayStorage, SMatrix};
 macro_rules! from_rows {
     ($name:ident, $t:ty) => {
         /// The matrix whose rows are `rows` (`rows[i][j]` is entry (i, j)).
-        pub const fn $name<const R: usize, const C: usize>(rows: [[$t; C]; R]) -> SMatrix<$t, R, C> {
+        pub const fn $name<const R: usize, const C: usize>(
+            rows: [[$t; C]; R],
+        ) -> SMatrix<$t, R, C> {
             let mut cols = [[0.0; R]; C];
             let mut i = 0;
             while i < R {

@@ -10,7 +10,9 @@ use crate::error::ModelError;
 /// definite (Sylvester's criterion on the leading minors).
 pub fn validate_inertia(inertia: &Matrix3<f64>) -> Result<(), ModelError> {
     if !inertia.iter().all(|x| x.is_finite()) {
-        return Err(ModelError::NonFinite { what: "the inertia" });
+        return Err(ModelError::NonFinite {
+            what: "the inertia",
+        });
     }
     let scale = inertia.amax();
     if (inertia - inertia.transpose()).amax() > 1e-12 * scale {
@@ -51,5 +53,9 @@ pub fn finite<T: Copy + Into<f64>>(entries: &[T]) -> Result<(), ModelError> {
 
 /// `Ok` when a runtime parameter is finite, else [`ModelError::NonFinite`] naming it.
 pub fn finite_parameter(value: f64, what: &'static str) -> Result<(), ModelError> {
-    if value.is_finite() { Ok(()) } else { Err(ModelError::NonFinite { what }) }
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(ModelError::NonFinite { what })
+    }
 }

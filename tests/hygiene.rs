@@ -1,0 +1,49 @@
+//! The generated code reaches everything through `::glimit::__private`: it compiles next to
+//! modules that shadow `core` and `nalgebra`, under `#![deny(warnings)]` (and clippy's
+//! `-D warnings` in CI), and in f32 as well as f64.
+#![deny(warnings)]
+
+#[allow(dead_code)]
+mod core {}
+#[allow(dead_code)]
+mod nalgebra {}
+#[allow(dead_code)]
+mod glimit_runtime {}
+
+use glimit::IsolatorModel;
+
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "specs/glimit.toml")]
+struct Shadowed;
+
+/// f32 chosen by the attribute, on a numeric spec.
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "specs/glimit.toml", scalar = f32)]
+struct Single;
+
+/// f32 chosen by the fields.
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "specs/quad.toml")]
+struct QuadF32 {
+    k_cool: f32,
+}
+
+#[test]
+fn shadowing_modules_do_not_matter() {
+    assert_eq!(Shadowed.state_space().a.nrows(), 12);
+    assert_eq!(Shadowed.check(), Ok(()));
+}
+
+/// f32 against f64: f32 carries ~7 digits and the longest chains of products and sums in
+/// these matrices are a few dozen operations, so 1e-5 relative is the honest bound.
+#[test]
+fn f32_models_agree_with_f64_to_f32_precision() {
+    let (a32, a64) = (Single.state_space().a, Shadowed.state_space().a);
+    let scale = a64.amax();
+    for (x, y) in a32.iter().zip(a64.iter()) {
+        assert!((f64::from(*x) - y).abs() <= 1e-5 * scale, "{x} vs {y}");
+    }
+    let q = QuadF32 { k_cool: 1.0 };
+    assert_eq!(q.check(), Ok(()));
+    let _: glimit::__private::nalgebra::SMatrix<f32, 8, 6> = q.position_sensor();
+}

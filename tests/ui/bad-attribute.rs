@@ -1,0 +1,5 @@
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "specs/glimit.toml", scalar = f16, colour = "red")]
+struct Model;
+
+fn main() {}

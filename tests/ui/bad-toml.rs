@@ -1,0 +1,5 @@
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "tests/bad-specs/truncated.toml")]
+struct Model;
+
+fn main() {}

@@ -1,0 +1,7 @@
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "specs/glimit.toml")]
+enum Model {
+    A,
+}
+
+fn main() {}

@@ -1,0 +1,4 @@
+#[derive(glimit::IsolatorModel)]
+struct Model;
+
+fn main() {}

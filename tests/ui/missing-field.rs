@@ -1,0 +1,19 @@
+// The spec names 14 runtime parameters; this struct has only some of them.
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "specs/glimit-symbolic.toml")]
+struct Model {
+    mass: f64,
+    ixx: f64,
+    iyy: f64,
+    izz: f64,
+    ixy: f64,
+    ixz: f64,
+    iyz: f64,
+    cm_x: f64,
+    cm_y: f64,
+    cm_z: f64,
+    k_scale_1: f64,
+    c_scale_1: f64,
+}
+
+fn main() {}

@@ -1,0 +1,5 @@
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "specs/no-such-spec.toml")]
+struct Model;
+
+fn main() {}
