@@ -163,25 +163,23 @@ pub fn expand_spec(
             format!("{file}: the spec's numbers overflow f64 arithmetic when the model is folded"),
         )));
     }
-    let mut plain = Graph::plain();
-    let plain_model = build::build(&mut plain, &spec, &param_of);
-
-    let ops = (
-        g.count(
-            &g.reachable(
-                state_space_outputs(&model)
-                    .iter()
-                    .flat_map(|(_, m)| m.e.clone()),
-            ),
-        ),
-        plain.count(
-            &plain.reachable(
-                state_space_outputs(&plain_model)
-                    .iter()
-                    .flat_map(|(_, m)| m.e.clone()),
-            ),
-        ),
-    );
+    // The counts cost a second, unoptimized build: only the unit tests ask for them.
+    let ops = if cfg!(test) {
+        let mut plain = Graph::plain();
+        let plain_model = build::build(&mut plain, &spec, &param_of);
+        let roots = |m: &Model| -> Vec<crate::graph::Id> {
+            state_space_outputs(m)
+                .iter()
+                .flat_map(|(_, x)| x.e.clone())
+                .collect()
+        };
+        (
+            g.count(&g.reachable(roots(&model))),
+            plain.count(&plain.reachable(roots(&plain_model))),
+        )
+    } else {
+        (OpCount::default(), OpCount::default())
+    };
     let code = emit(container, &spec, &g, &model, &fields, scalar, include);
     let code: TokenStream = code.parse().map_err(|e| {
         fail(syn::Error::new(

@@ -69,3 +69,31 @@ fn state_space_operation_counts() {
         "{ops:?} vs {plain:?}"
     );
 }
+
+/// Measures (does not assert) the expansion time of the 14-symbol spec, as a user's build
+/// runs it: `cargo test -p glimit-derive expansion_time -- --nocapture`.
+#[test]
+fn expansion_time() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/glimit-symbolic.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let container = container_for("specs/glimit-symbolic.toml", &text);
+    let mut times: Vec<std::time::Duration> = (0..11)
+        .map(|_| {
+            let start = std::time::Instant::now();
+            let g = expand_spec(
+                &container,
+                "specs/glimit-symbolic.toml",
+                text.as_bytes(),
+                None,
+            );
+            let elapsed = start.elapsed();
+            assert!(g.is_ok());
+            elapsed
+        })
+        .collect();
+    times.sort();
+    println!(
+        "expansion of specs/glimit-symbolic.toml: median {:?} (min {:?}, max {:?})",
+        times[5], times[0], times[10]
+    );
+}
