@@ -71,10 +71,17 @@ struct ModuleGeom {
     position_sensor: Vec3,
 }
 
+/// A coefficient K_u or C_u as `scale * base`: the scalar factor is kept apart so that
+/// products with numeric matrices fold before the symbol touches them.
+struct Coef {
+    base: Mat,
+    scale: Option<Id>,
+}
+
 struct UmbilicalGeom {
     attach: Vec3,
-    stiffness: Mat,
-    damping: Mat,
+    stiffness: Coef,
+    damping: Coef,
 }
 
 impl Builder<'_, '_> {
@@ -153,7 +160,7 @@ impl Builder<'_, '_> {
         Rigid { mass, cm, inertia }
     }
 
-    fn tensor(&mut self, t: &Tensor, scale: Option<&Scalar>) -> Mat {
+    fn tensor(&mut self, t: &Tensor, scale: Option<&Scalar>) -> Coef {
         let mut m = self.alg.zeros(3, 3);
         match t {
             Tensor::Isotropic(k) => {
@@ -177,13 +184,8 @@ impl Builder<'_, '_> {
                 }
             }
         }
-        match scale {
-            Some(s) => {
-                let s = self.s(s);
-                self.alg.scale(s, &m)
-            }
-            None => m,
-        }
+        let scale = scale.map(|s| self.s(s));
+        Coef { base: m, scale }
     }
 
     /// (sin, cos) of the azimuth: folded by `glimit_runtime::trig` when numeric.
@@ -286,40 +288,72 @@ pub fn build(g: &mut Graph, spec: &Spec, scalar: &dyn Fn(&mut Graph, &Scalar) ->
     let i_inv = alg.inverse3(&body.inertia);
     let one = alg.g.constant(1.0);
     let inv_mass = alg.g.div(one, body.mass);
-    let mut minv = alg.zeros(6, 6);
-    let top_left = alg.scale(inv_mass, &i3);
-    minv.put(0, 0, &top_left);
     let rc_iinv = alg.mul(&r_c_skew, &i_inv);
-    minv.put(0, 3, &rc_iinv);
-    minv.put(3, 3, &i_inv);
 
-    // C_X and K_X (eqs. 60b, 60c): sum_i [G_i P_i; r~_Fui G_i P_i].
-    let mut damping_matrix = alg.zeros(6, 6);
-    let mut stiffness_matrix = alg.zeros(6, 6);
+    // M_X^-1 X in the closed form of eq. (83), block by block:
+    // [X_top / M + r~_c (I_M^-1 X_bot); I_M^-1 X_bot], sharing I_M^-1 X_bot.
+    let minv_mul = |alg: &mut Alg<'_>, x: &Mat| -> Mat {
+        let k = x.cols;
+        let y = alg.mul(&i_inv, &x.block(3, 0, 3, k));
+        let top = alg.scale(inv_mass, &x.block(0, 0, 3, k));
+        let arm = alg.mul(&r_c_skew, &y);
+        let top = alg.add(&top, &arm);
+        let mut out = alg.zeros(6, k);
+        out.put(0, 0, &top);
+        out.put(3, 0, &y);
+        out
+    };
+
+    // C_X and K_X (eqs. 60b, 60c): sum_i [G_i P_i; r~_Fui G_i P_i], with r~_Fui = r~_ui - r~_c
+    // split so that the numeric part folds: [sum_i G_i P_i; sum_i r~_ui G_i P_i - r~_c sum_i
+    // G_i P_i], and G_i = s_i G0_i with the scale applied after the numeric products.
+    // `negate` builds -K_X with the sign folded into the numbers (for A_p).
     let mut p_mats = Vec::new();
-    let mut r_fu_skews = Vec::new();
     for u in &umbilicals {
-        let p = alg.rigid_point_map(&u.attach);
-        let r_fu = alg.vsub(&u.attach, &body.cm);
-        let r_fu_skew = alg.skew(&r_fu);
-        for (coef, acc) in [
-            (&u.damping, &mut damping_matrix),
-            (&u.stiffness, &mut stiffness_matrix),
-        ] {
-            let gp = alg.mul(coef, &p);
-            let arm = alg.mul(&r_fu_skew, &gp);
-            let mut term = alg.zeros(6, 6);
-            term.put(0, 0, &gp);
-            term.put(3, 0, &arm);
-            *acc = alg.add(acc, &term);
-        }
-        p_mats.push(p);
-        r_fu_skews.push(r_fu_skew);
+        p_mats.push(alg.rigid_point_map(&u.attach));
     }
-    let minv_k = alg.mul(&minv, &stiffness_matrix);
-    let minv_c = alg.mul(&minv, &damping_matrix);
-    let neg_minv_k = alg.neg(&minv_k);
-    let neg_minv_c = alg.neg(&minv_c);
+    let scaled = |alg: &mut Alg<'_>, coef: &Coef, m: Mat, negate: bool| -> Mat {
+        let m = if negate { alg.neg(&m) } else { m };
+        match coef.scale {
+            Some(s) => alg.scale(s, &m),
+            None => m,
+        }
+    };
+    let umbilical_matrix = |alg: &mut Alg<'_>, damping: bool, negate: bool| -> Mat {
+        let mut top = alg.zeros(3, 6);
+        let mut bottom = alg.zeros(3, 6);
+        for (u, p) in umbilicals.iter().zip(&p_mats) {
+            let coef = if damping { &u.damping } else { &u.stiffness };
+            let gp0 = alg.mul(&coef.base, p);
+            let r_u_skew = alg.skew(&u.attach);
+            let arm0 = alg.mul(&r_u_skew, &gp0);
+            let gp = scaled(alg, coef, gp0, negate);
+            let arm = scaled(alg, coef, arm0, negate);
+            top = alg.add(&top, &gp);
+            bottom = alg.add(&bottom, &arm);
+        }
+        let shift = alg.mul(&r_c_skew, &top);
+        let bottom = alg.sub(&bottom, &shift);
+        let mut out = alg.zeros(6, 6);
+        out.put(0, 0, &top);
+        out.put(3, 0, &bottom);
+        out
+    };
+    let damping_matrix = umbilical_matrix(alg, true, false);
+    let stiffness_matrix = umbilical_matrix(alg, false, false);
+    let minv_k = minv_mul(alg, &stiffness_matrix);
+    let minv_c = minv_mul(alg, &damping_matrix);
+    let neg_k = umbilical_matrix(alg, false, true);
+    let neg_c = umbilical_matrix(alg, true, true);
+    let neg_minv_k = minv_mul(alg, &neg_k);
+    let neg_minv_c = minv_mul(alg, &neg_c);
+    let r_fu_skews: Vec<Mat> = umbilicals
+        .iter()
+        .map(|u| {
+            let r_fu = alg.vsub(&u.attach, &body.cm);
+            alg.skew(&r_fu)
+        })
+        .collect();
 
     // A_p (eq. 76).
     let mut a = alg.zeros(12, 12);
@@ -329,16 +363,16 @@ pub fn build(g: &mut Graph, spec: &Spec, scalar: &dyn Fn(&mut Graph, &Scalar) ->
     a.put(6, 6, &neg_minv_c);
 
     // The lower half of B_1p (errata E1): [-M_X^-1 [M I; 0], M_X^-1 [I; r~_Fd]].
-    let mut base = alg.zeros(6, 3);
-    base.put(0, 0, &m_i);
     let mut direct = alg.zeros(6, 3);
     direct.put(0, 0, &i3);
     let r_fd = alg.vsub(&disturbance, &body.cm);
     let r_fd_skew = alg.skew(&r_fd);
     direct.put(3, 0, &r_fd_skew);
-    let minv_base = alg.mul(&minv, &base);
-    let neg_minv_base = alg.neg(&minv_base);
-    let minv_direct = alg.mul(&minv, &direct);
+    // -M_X^-1 [M I; 0] = -[I; 0] exactly: eq. (83)'s top-left block is (1/M) I.
+    let mut neg_minv_base = alg.zeros(6, 3);
+    let neg_i3 = alg.neg(&i3);
+    neg_minv_base.put(0, 0, &neg_i3);
+    let minv_direct = minv_mul(alg, &direct);
     let mut lower_b1 = alg.zeros(6, 6);
     lower_b1.put(0, 0, &neg_minv_base);
     lower_b1.put(0, 3, &minv_direct);
@@ -358,7 +392,7 @@ pub fn build(g: &mut Graph, spec: &Spec, scalar: &dyn Fn(&mut Graph, &Scalar) ->
         let mut force = alg.zeros(6, 2);
         force.put(0, 0, &module.cs);
         force.put(3, 0, &arm);
-        accels.push(alg.mul(&minv, &force));
+        accels.push(minv_mul(alg, &force));
         let s_ct = module.cs.t(); // S C_m^T = (C_m S^T)^T
         let pp = alg.rigid_point_map(&module.position_sensor);
         let rows_p = alg.mul(&s_ct, &pp);
@@ -413,8 +447,8 @@ pub fn build(g: &mut Graph, spec: &Spec, scalar: &dyn Fn(&mut Graph, &Scalar) ->
         let mut arm = alg.zeros(6, 3);
         arm.put(0, 0, &i3);
         arm.put(3, 0, &r_fu_skews[i]);
-        let prod = alg.mul(&minv, &arm);
-        let neg = alg.neg(&prod);
+        let neg_arm = alg.neg(&arm);
+        let neg = minv_mul(alg, &neg_arm);
         let mut left = alg.zeros(12, 3);
         left.put(6, 0, &neg);
         left
@@ -443,8 +477,10 @@ pub fn build(g: &mut Graph, spec: &Spec, scalar: &dyn Fn(&mut Graph, &Scalar) ->
         cg_left.put(6, 3 * i, &neg_top);
         let neg_bottom = alg.neg(&neg_iinv_rc);
         cg_left.put(9, 3 * i, &neg_bottom);
-        let kp = alg.mul(&u.stiffness, &p_mats[i]);
-        let cp = alg.mul(&u.damping, &p_mats[i]);
+        let kp0 = alg.mul(&u.stiffness.base, &p_mats[i]);
+        let kp = scaled(alg, &u.stiffness, kp0, false);
+        let cp0 = alg.mul(&u.damping.base, &p_mats[i]);
+        let cp = scaled(alg, &u.damping, cp0, false);
         cg_right.put(3 * i, 0, &kp);
         cg_right.put(3 * i, 6, &cp);
     }

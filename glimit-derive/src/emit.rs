@@ -133,14 +133,16 @@ impl Body<'_, '_> {
             Node::Param(i) => (format!("self.{}", p.fields[i as usize]), ATOM),
             Node::Neg(a) => {
                 let (e, prec) = self.expr(a);
-                (
-                    if prec < UNARY {
-                        format!("-({e})")
-                    } else {
-                        format!("-{e}")
-                    },
-                    UNARY,
-                )
+                // -(x * y) prints as -x * y, which Rust reads as (-x) * y: the same number
+                // (IEEE negation is exact), and a literal factor takes the sign for free.
+                let product =
+                    matches!(p.g.node(a), Node::Mul(..)) && self.names[a.0 as usize].is_none();
+                let text = if prec < UNARY && !product {
+                    format!("-({e})")
+                } else {
+                    format!("-{e}")
+                };
+                (text, UNARY)
             }
             Node::Add(a, b) => (self.binary(a, "+", b, ADD), ADD),
             Node::Sub(a, b) => (self.binary(a, "-", b, ADD), ADD),
@@ -233,5 +235,14 @@ mod tests {
             "{code}"
         );
         assert!(code.contains("m[0][2] = -(self.x / self.z);"), "{code}");
+        let xz = g.mul(x, z);
+        let n = g.neg(xz);
+        let m = Mat {
+            rows: 1,
+            cols: 1,
+            e: vec![n],
+        };
+        let code = printer(&g, &fields).body(&[("m", &m)]);
+        assert!(code.contains("m[0][0] = -self.x * self.z;"), "{code}");
     }
 }

@@ -13,6 +13,11 @@
 
 use std::collections::HashMap;
 
+/// Whether `-(a - b)` is rewritten `b - a`. Off: a kept negation folds into the products
+/// and sums that use it (`(-a) b = -(a b)`, `x + (-y) = x - y`), while `b - a` would be a
+/// second subtraction next to `a - b` (the skew matrices of eq. 8 need both signs).
+const SWAP_NEGATED_SUB: bool = false;
+
 /// A node id; children have smaller ids than their parents.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Id(pub u32);
@@ -97,7 +102,8 @@ pub struct OpCount {
     pub muls: usize,
     /// Divisions.
     pub divs: usize,
-    /// Negations (free on most targets: a sign flip, often folded into an add).
+    /// Negations that cost an instruction (a negated product with a literal factor is printed
+    /// as a product with the negative literal and not counted).
     pub negs: usize,
     /// Trigonometric calls.
     pub trigs: usize,
@@ -205,7 +211,8 @@ impl Graph {
         }
     }
 
-    /// `-a`. Rules: `-c` folds; `-(-a) = a`; `-(a - b) = b - a`.
+    /// `-a`. Rules: `-c` folds; `-(-a) = a` (and `-(a - b) = b - a` when
+    /// [`SWAP_NEGATED_SUB`] is on).
     pub fn neg(&mut self, a: Id) -> Id {
         if self.optimize {
             if let Some(x) = self.value(a) {
@@ -213,7 +220,7 @@ impl Graph {
             }
             match self.node(a) {
                 Node::Neg(x) => return x,
-                Node::Sub(x, y) => return self.sub(y, x),
+                Node::Sub(x, y) if SWAP_NEGATED_SUB => return self.sub(y, x),
                 _ => {}
             }
         }
@@ -414,7 +421,14 @@ impl Graph {
                 Node::Add(..) | Node::Sub(..) => n.adds += 1,
                 Node::Mul(..) => n.muls += 1,
                 Node::Div(..) => n.divs += 1,
-                Node::Neg(_) => n.negs += 1,
+                // -(c * x) is printed as (-c) * x: a negative literal, no operation.
+                Node::Neg(a) => {
+                    let literal =
+                        matches!(self.node(*a), Node::Mul(l, _) if self.value(l).is_some());
+                    if !literal {
+                        n.negs += 1;
+                    }
+                }
                 Node::Trig(..) => n.trigs += 1,
                 Node::Const(_) | Node::Param(_) => {}
             }
@@ -495,8 +509,15 @@ mod tests {
         let x_minus_y = g.sub(x, y);
         assert_eq!(g.add(x, ny), x_minus_y, "x + (-y) = x - y");
         assert_eq!(g.sub(x, ny), g.add(x, y), "x - (-y) = x + y");
-        let y_minus_x = g.sub(y, x);
-        assert_eq!(g.neg(x_minus_y), y_minus_x, "-(x - y) = y - x");
+        let kept = g.neg(x_minus_y);
+        assert_eq!(
+            g.node(kept),
+            Node::Neg(x_minus_y),
+            "-(x - y) stays a negation"
+        );
+        let z = g.param(2);
+        let z_minus = g.sub(z, x_minus_y);
+        assert_eq!(g.add(z, kept), z_minus, "... that folds into a sum");
         let x_plus_two = g.add(x, two);
         let m2 = g.constant(-2.0);
         assert_eq!(g.sub(x, m2), x_plus_two, "x - (-2) = x + 2");

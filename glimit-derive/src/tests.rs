@@ -97,3 +97,96 @@ fn expansion_time() {
         times[5], times[0], times[10]
     );
 }
+
+/// Operation counts by output for the 14-symbol spec (W1): printed by
+/// `cargo test -p glimit-derive operation_counts -- --nocapture`.
+#[test]
+fn operation_counts_by_output() {
+    use crate::graph::Graph;
+    use glimit_runtime::spec::{ScalarValue, Spec};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/glimit-symbolic.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let spec = Spec::parse("specs/glimit-symbolic.toml", &text).unwrap();
+    let names: Vec<String> = spec
+        .parameter_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let mut g = Graph::new();
+    let scalar = |g: &mut Graph, s: &glimit_runtime::spec::Scalar| match &s.value {
+        ScalarValue::Number(x) => g.constant(*x),
+        ScalarValue::Param(n) => g.param(names.iter().position(|m| m == n).unwrap() as u32),
+    };
+    let m = crate::build::build(&mut g, &spec, &scalar);
+    let count = |ids: Vec<crate::graph::Id>| g.count(&g.reachable(ids));
+    let rows = [
+        (
+            "state_space (A, B1, B2, C, D1, D2)",
+            [
+                m.a.e.clone(),
+                m.b1.e.clone(),
+                m.b2.e.clone(),
+                m.c.e.clone(),
+                m.d1.e.clone(),
+                m.d2.e.clone(),
+            ]
+            .concat(),
+        ),
+        ("  A_p", m.a.e.clone()),
+        ("  B_1p", m.b1.e.clone()),
+        ("  B_2p", m.b2.e.clone()),
+        (
+            "sensor_output (c, d1, d2 _sensor)",
+            [
+                m.c_sensor.e.clone(),
+                m.d1_sensor.e.clone(),
+                m.d2_sensor.e.clone(),
+            ]
+            .concat(),
+        ),
+        ("position_sensor", m.position_sensor.e.clone()),
+        ("accel_sensor", m.accel_sensor.e.clone()),
+        ("uncertainty (all factors)", {
+            let mut v = Vec::new();
+            for (l, r) in [
+                m.stiffness.clone(),
+                m.damping.clone(),
+                Some(m.cg.clone()),
+                Some(m.cg_input.clone()),
+            ]
+            .into_iter()
+            .flatten()
+            {
+                v.extend(l.e);
+                v.extend(r.e);
+            }
+            v
+        }),
+    ];
+    println!(
+        "{:<36} {:>5} {:>5} {:>5} {:>5} {:>6}",
+        "output", "adds", "muls", "divs", "negs", "total"
+    );
+    for (name, ids) in rows {
+        let c = count(ids);
+        let total = c.adds + c.muls + c.divs + c.negs;
+        println!(
+            "{name:<36} {:>5} {:>5} {:>5} {:>5} {:>6}",
+            c.adds, c.muls, c.divs, c.negs, total
+        );
+    }
+    // C and D repeat A and B: sharing makes them free.
+    let ab = count([m.a.e.clone(), m.b1.e.clone(), m.b2.e.clone()].concat());
+    let all = count(
+        [
+            m.a.e.clone(),
+            m.b1.e.clone(),
+            m.b2.e.clone(),
+            m.c.e.clone(),
+            m.d1.e.clone(),
+            m.d2.e.clone(),
+        ]
+        .concat(),
+    );
+    assert_eq!(ab, all);
+}
