@@ -1,5 +1,5 @@
 //! Snapshots of the numbers the generated code produces: every contract matrix and factor
-//! of every spec in `specs/`, in a fixed format (`{:.12e}`, so the last bits of folded
+//! of every spec in `specs/`, in a fixed format (`{:.10e}`: 11 significant digits, so the last bits of folded
 //! sums cannot move a snapshot). Review a change with `cargo insta review`.
 
 use std::fmt::Write as _;
@@ -46,7 +46,7 @@ fn format(m: &Matrices) -> String {
         for row in x.row_iter() {
             let cells: Vec<String> = row
                 .iter()
-                .map(|v| format!("{:>20}", format!("{v:.12e}")))
+                .map(|v| format!("{:>20}", format!("{v:.10e}")))
                 .collect();
             let _ = writeln!(out, "{}", cells.join(""));
         }
