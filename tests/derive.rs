@@ -300,3 +300,21 @@ fn specs_are_tracked_for_rebuilds() {
         );
     }
 }
+
+/// The in-place update gives the same plant as a fresh evaluation, after parameters change.
+#[test]
+fn update_state_space_matches_state_space() {
+    let mut m = GLimitSymbolic::REFERENCE;
+    let mut ss = m.state_space();
+    m.mass = 31.0;
+    m.ixy = -0.03;
+    m.cm_z = 0.11;
+    m.k_scale_2 = 1.7;
+    m.c_scale_1 = 0.6;
+    assert_ne!(ss, m.state_space());
+    m.update_state_space(&mut ss);
+    assert_eq!(ss, m.state_space());
+    let mut g = GLimit.state_space();
+    GLimit.update_state_space(&mut g);
+    assert_eq!(g, GLimit::STATE_SPACE);
+}

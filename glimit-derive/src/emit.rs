@@ -3,7 +3,9 @@
 //! Per generated method: the nodes its outputs reach (dead nodes dropped), one `let` per
 //! node used more than once, in id order (a valid topological order, see [`crate::graph`]),
 //! single-use nodes inlined into their parent, and one assignment per structurally non-zero
-//! entry into a row-major array that `from_rows_*` turns into the nalgebra matrix.
+//! entry that depends on runtime parameters written into nalgebra's column-major storage
+//! (`m.data.0[j][i]` is row i, column j) of a matrix that starts as a `const` template of the
+//! constant entries.
 //! Temporaries are numbered `t0, t1, ...` in emission order, so output is deterministic.
 
 use std::fmt::Write as _;
@@ -62,13 +64,67 @@ impl Printer<'_> {
         (text, prec)
     }
 
-    /// The body of a method computing `outputs`: statements, then each output bound to a
-    /// row-major array local of the output's name. Returns the code as text.
+    /// The body of a method computing `outputs`: each output a local matrix `{name}`,
+    /// started from a `const` template of its constant entries, then the entries that depend
+    /// on runtime parameters written into nalgebra's column-major storage
+    /// (`{name}.data.0[j][i]` is row i, column j). Returns the code as text.
     pub fn body(&self, outputs: &[(&str, &Mat)]) -> String {
+        self.schedule(outputs, false)
+    }
+
+    /// The body of an in-place update: only the entries that are not constants are
+    /// written, into the caller's matrices `name` (for example `ss.a`), and only what they
+    /// need is computed.
+    pub fn update(&self, outputs: &[(&str, &Mat)]) -> String {
+        self.schedule(outputs, true)
+    }
+
+    /// One `const` item per output, named as the output in upper case: the matrix with its
+    /// constant entries (zeros elsewhere), so that only what depends on runtime parameters
+    /// is computed at run time.
+    pub fn templates(&self, outputs: &[(&str, &Mat)]) -> String {
         let g = self.g;
-        let roots = outputs.iter().flat_map(|(_, m)| m.e.iter().copied());
+        let t = self.scalar.name();
+        let zero = self.literal(0.0).0;
+        let mut out = String::new();
+        for (name, m) in outputs {
+            let constant: Vec<(usize, usize, f64)> = (0..m.rows)
+                .flat_map(|i| (0..m.cols).map(move |j| (i, j)))
+                .filter_map(|(i, j)| g.value(m.at(i, j)).filter(|x| *x != 0.0).map(|x| (i, j, x)))
+                .collect();
+            let ty = format!(
+                "::glimit::__private::nalgebra::SMatrix<{t}, {}, {}>",
+                m.rows, m.cols
+            );
+            let zeros = format!(
+                "::glimit::__private::from_columns([[{zero}; {}]; {}])",
+                m.rows, m.cols
+            );
+            let upper = name.to_uppercase();
+            if constant.is_empty() {
+                let _ = writeln!(out, "const {upper}: {ty} = {zeros};");
+                continue;
+            }
+            let _ = writeln!(out, "const {upper}: {ty} = {{\nlet mut m = {zeros};");
+            for (i, j, x) in constant {
+                let _ = writeln!(out, "m.data.0[{j}][{i}] = {};", self.literal(x).0);
+            }
+            let _ = writeln!(out, "m\n}};");
+        }
+        out
+    }
+
+    fn schedule(&self, outputs: &[(&str, &Mat)], update: bool) -> String {
+        let g = self.g;
+        // Only entries that depend on runtime parameters are computed here; the constant
+        // ones come from a `const` template (fresh evaluation) or are already in place
+        // (update).
+        let computed = |id: &Id| g.value(*id).is_none();
+        let roots = outputs
+            .iter()
+            .flat_map(|(_, m)| m.e.iter().copied().filter(computed));
         let mask = g.reachable(roots);
-        // Uses: references from live parents and from output entries.
+        // Uses: references from live parents and from computed output entries.
         let mut uses = vec![0usize; g.len()];
         for (i, live) in mask.iter().enumerate() {
             if *live {
@@ -78,7 +134,7 @@ impl Printer<'_> {
             }
         }
         for (_, m) in outputs {
-            for id in &m.e {
+            for id in m.e.iter().filter(|id| computed(id)) {
                 uses[id.0 as usize] += 1;
             }
         }
@@ -87,6 +143,24 @@ impl Printer<'_> {
             names: vec![None; g.len()],
             out: String::new(),
         };
+        let entries = |m: &Mat, keep: &dyn Fn(&Id) -> bool| -> Vec<(usize, usize, Id)> {
+            (0..m.rows)
+                .flat_map(|i| (0..m.cols).map(move |j| (i, j)))
+                .map(|(i, j)| (i, j, m.at(i, j)))
+                .filter(|(_, _, id)| keep(id))
+                .collect()
+        };
+        if !update {
+            body.out.push_str(&self.templates(outputs));
+            for (name, m) in outputs {
+                let mutable = if entries(m, &computed).is_empty() {
+                    ""
+                } else {
+                    "mut "
+                };
+                let _ = writeln!(body.out, "let {mutable}{name} = {};", name.to_uppercase());
+            }
+        }
         let mut next = 0;
         for i in 0..g.len() {
             let node = g.node(Id(i as u32));
@@ -100,21 +174,10 @@ impl Printer<'_> {
             }
         }
         for (name, m) in outputs {
-            let nonzero: Vec<(usize, usize, Id)> = (0..m.rows)
-                .flat_map(|i| (0..m.cols).map(move |j| (i, j)))
-                .map(|(i, j)| (i, j, m.at(i, j)))
-                .filter(|(_, _, id)| g.value(*id) != Some(0.0))
-                .collect();
-            let zero = self.literal(0.0).0;
-            let mutable = if nonzero.is_empty() { "" } else { "mut " };
-            let _ = writeln!(
-                body.out,
-                "let {mutable}{name} = [[{zero}; {}]; {}];",
-                m.cols, m.rows
-            );
-            for (i, j, id) in nonzero {
+            // nalgebra's column-major storage: `.data.0[j][i]` is row i, column j.
+            for (i, j, id) in entries(m, &computed) {
                 let (expr, _) = body.expr(id);
-                let _ = writeln!(body.out, "{name}[{i}][{j}] = {expr};");
+                let _ = writeln!(body.out, "{name}.data.0[{j}][{i}] = {expr};");
             }
         }
         body.out
@@ -204,8 +267,10 @@ mod tests {
         let code = printer(&g, &fields).body(&[("m", &m)]);
         assert_eq!(
             code,
-            "let t0 = self.x * self.y;\nlet t1 = self.z + t0;\nlet mut m = [[0.0; 3]; 1];\n\
-             m[0][0] = t1;\nm[0][1] = t0 - t1;\n"
+            "const M: ::glimit::__private::nalgebra::SMatrix<f64, 1, 3> = \
+             ::glimit::__private::from_columns([[0.0; 1]; 3]);\nlet mut m = M;\n\
+             let t0 = self.x * self.y;\nlet t1 = self.z + t0;\n\
+             m.data.0[0][0] = t1;\nm.data.0[1][0] = t0 - t1;\n"
         );
     }
 
@@ -227,14 +292,17 @@ mod tests {
         };
         let code = printer(&g, &fields).body(&[("m", &m)]);
         assert!(
-            code.contains("m[0][0] = self.x - (self.y - self.z);"),
+            code.contains("m.data.0[0][0] = self.x - (self.y - self.z);"),
             "{code}"
         );
         assert!(
-            code.contains("m[0][1] = self.z * (self.x + self.y);"),
+            code.contains("m.data.0[1][0] = self.z * (self.x + self.y);"),
             "{code}"
         );
-        assert!(code.contains("m[0][2] = -(self.x / self.z);"), "{code}");
+        assert!(
+            code.contains("m.data.0[2][0] = -(self.x / self.z);"),
+            "{code}"
+        );
         let xz = g.mul(x, z);
         let n = g.neg(xz);
         let m = Mat {
@@ -243,6 +311,9 @@ mod tests {
             e: vec![n],
         };
         let code = printer(&g, &fields).body(&[("m", &m)]);
-        assert!(code.contains("m[0][0] = -self.x * self.z;"), "{code}");
+        assert!(
+            code.contains("m.data.0[0][0] = -self.x * self.z;"),
+            "{code}"
+        );
     }
 }

@@ -265,7 +265,7 @@ fn emit(
     let (nu, ny, ns, ng) = (2 * n, 2 * n + 6, 4 * n, 3 * u);
     let smat =
         |r: usize, c: usize| format!("::glimit::__private::nalgebra::SMatrix<{t}, {r}, {c}>");
-    let rows = |local: &str| format!("::glimit::__private::from_rows_{t}({local})");
+    let rows = |local: &str| local.to_string();
     let constness =
         if (0..g.len()).any(|i| matches!(g.node(crate::graph::Id(i as u32)), Node::Trig(..))) {
             ""
@@ -429,13 +429,54 @@ fn emit(
     ));
     for m in &methods {
         let outputs: Vec<(&str, &Mat)> = m.outputs.iter().map(|(k, v)| (*k, v)).collect();
-        let body = printer.body(&outputs);
+        let body = if m.name == "state_space" {
+            // The constant entries from templates, the rest from the in-place update.
+            format!(
+                "{}const SS: {} = {};\nlet mut ss = SS;\nSelf::update_state_space(self, &mut ss);\n",
+                printer.templates(&outputs),
+                m.ret,
+                m.result
+                    .replace("a: a,", "a: A,")
+                    .replace("b1: b1", "b1: B1")
+                    .replace("b2: b2", "b2: B2")
+                    .replace("c: c,", "c: C,")
+                    .replace("d1: d1", "d1: D1")
+                    .replace("d2: d2", "d2: D2")
+            )
+        } else {
+            printer.body(&outputs)
+        };
+        let result = if m.name == "state_space" {
+            "ss"
+        } else {
+            m.result.as_str()
+        };
         out.push_str(&format!(
             "#[doc = {:?}] #[doc = \"\"] #[doc = {doc_spec:?}] #[must_use] pub {constness}fn {}(&self) -> {} {{\n{body}{}\n}}\n",
             format!(" {}", m.doc),
             m.name,
             m.ret,
-            m.result
+            result
+        ));
+    }
+    {
+        let outputs: Vec<(String, &Mat)> = state_space_outputs(model)
+            .into_iter()
+            .map(|(k, m)| (format!("ss.{k}"), m))
+            .collect();
+        let outputs: Vec<(&str, &Mat)> = outputs.iter().map(|(k, m)| (k.as_str(), *m)).collect();
+        let body = printer.update(&outputs);
+        let body = if body.is_empty() {
+            "let _ = (self, ss);\n".to_string()
+        } else {
+            body
+        };
+        out.push_str(&format!(
+            "#[doc = \" Updates a plant made by `state_space()` in place for the current runtime\"] \
+             #[doc = \" parameters: only the entries that depend on them are rewritten (the constant\"] \
+             #[doc = \" ones keep what `state_space()` wrote). Eq. (76).\"] \
+             #[doc = \"\"] #[doc = {doc_spec:?}] \
+             pub {constness}fn update_state_space(&self, ss: &mut ::glimit::__private::StateSpace<{t}, {nu}, {ny}>) {{\n{body}}}\n"
         ));
     }
     if let (Some(value), "const ") = (&container.fieldless, constness) {
@@ -473,8 +514,8 @@ fn emit(
         };
         let code = printer.body(&[("mass", &mass), ("inertia", &body.inertia)]);
         check.push_str(&format!(
-            "{{ // {what}\n{code}let inertia = ::glimit::__private::nalgebra::Matrix3::<f64>::from_fn(|i, j| inertia[i][j] as f64);\n\
-             ::glimit::__private::validate::validate_body(mass[0][0] as f64, &inertia)?; }}\n",
+            "{{ // {what}\n{code}let inertia = ::glimit::__private::nalgebra::Matrix3::<f64>::from_fn(|i, j| inertia[(i, j)] as f64);\n\
+             ::glimit::__private::validate::validate_body(mass[(0, 0)] as f64, &inertia)?; }}\n",
             what = body.what.replace('\n', " ")
         ));
         let _ = k;

@@ -1,44 +1,29 @@
-//! Building fixed-size matrices from rows in `const` context: the one transpose helper.
+//! Building fixed-size matrices in `const` context.
 //!
-//! nalgebra stores matrices column-major (`ArrayStorage([[T; R]; C])`); generated code
-//! writes its entries row by row, as the TM prints them, and converts here.
+//! nalgebra stores matrices column-major (`ArrayStorage([[T; R]; C])`). Generated code
+//! writes each entry straight into that storage, `m_cols[j][i]` for row i and column j, and
+//! wraps it with [`from_columns`], at no cost and in `const fn`.
 
 use nalgebra::{ArrayStorage, SMatrix};
 
-macro_rules! from_rows {
-    ($name:ident, $t:ty) => {
-        /// The matrix whose rows are `rows` (`rows[i][j]` is entry (i, j)).
-        pub const fn $name<const R: usize, const C: usize>(
-            rows: [[$t; C]; R],
-        ) -> SMatrix<$t, R, C> {
-            let mut cols = [[0.0; R]; C];
-            let mut i = 0;
-            while i < R {
-                let mut j = 0;
-                while j < C {
-                    cols[j][i] = rows[i][j];
-                    j += 1;
-                }
-                i += 1;
-            }
-            SMatrix::from_array_storage(ArrayStorage(cols))
-        }
-    };
+/// The matrix whose columns are `cols` (`cols[j][i]` is entry (i, j)): nalgebra's own
+/// storage, so this is free.
+pub const fn from_columns<T, const R: usize, const C: usize>(
+    cols: [[T; R]; C],
+) -> SMatrix<T, R, C> {
+    SMatrix::from_array_storage(ArrayStorage(cols))
 }
-
-from_rows!(from_rows_f64, f64);
-from_rows!(from_rows_f32, f32);
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn entry_i_j_is_row_i_column_j() {
-        const M: SMatrix<f64, 2, 3> = from_rows_f64([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]);
+    fn entry_i_j_is_column_j_row_i() {
+        const M: SMatrix<f64, 2, 3> = from_columns([[1.0, 4.0], [2.0, 5.0], [3.0, 6.0]]);
         assert_eq!(M[(0, 2)], 3.0);
         assert_eq!(M[(1, 0)], 4.0);
-        let empty: SMatrix<f32, 0, 12> = from_rows_f32([]);
+        let empty: SMatrix<f32, 0, 12> = from_columns([[]; 12]);
         assert_eq!(empty.shape(), (0, 12));
     }
 }

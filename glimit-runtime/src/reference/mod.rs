@@ -95,6 +95,13 @@ impl Reference {
         &self.config
     }
 
+    /// The configuration, to change in place (for evaluating many parameter values without
+    /// rebuilding). Nothing is re-validated: call [`Config::validate`] on values that may be
+    /// invalid.
+    pub fn config_mut(&mut self) -> &mut Config {
+        &mut self.config
+    }
+
     /// The attitude theta at which the attitude terms are evaluated (zero by default).
     pub fn theta(&self) -> Vector3<f64> {
         self.theta

@@ -34,6 +34,12 @@ impl<const NU: usize, const NY: usize, const NS: usize, const NG: usize>
     pub fn reference(&self) -> &Reference {
         &self.reference
     }
+
+    /// The evaluator inside, to change its configuration in place (see
+    /// [`Reference::config_mut`]; the module and umbilical counts must not change).
+    pub fn reference_mut(&mut self) -> &mut Reference {
+        &mut self.reference
+    }
 }
 
 impl<const NU: usize, const NY: usize, const NS: usize, const NG: usize>
