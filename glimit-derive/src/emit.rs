@@ -79,6 +79,13 @@ impl Printer<'_> {
         self.schedule(outputs, true)
     }
 
+    /// Whether some entry of the outputs depends on runtime parameters.
+    pub fn has_computed(&self, outputs: &[(&str, &Mat)]) -> bool {
+        outputs
+            .iter()
+            .any(|(_, m)| m.e.iter().any(|id| self.g.value(*id).is_none()))
+    }
+
     /// One `const` item per output, named as the output in upper case: the matrix with its
     /// constant entries (zeros elsewhere), so that only what depends on runtime parameters
     /// is computed at run time.
@@ -151,6 +158,7 @@ impl Printer<'_> {
                 .collect()
         };
         if !update {
+            // Each output starts as a compile-time constant of its constant entries (one copy).
             body.out.push_str(&self.templates(outputs));
             for (name, m) in outputs {
                 let mutable = if entries(m, &computed).is_empty() {
@@ -159,6 +167,14 @@ impl Printer<'_> {
                     "mut "
                 };
                 let _ = writeln!(body.out, "let {mutable}{name} = {};", name.to_uppercase());
+            }
+        }
+        // Stores are placed right after the node they store is defined, so that values are
+        // written out as soon as they exist (short live ranges, few register spills).
+        let mut stores: Vec<Vec<(&str, usize, usize)>> = vec![Vec::new(); g.len()];
+        for (name, m) in outputs {
+            for (i, j, id) in entries(m, &computed) {
+                stores[id.0 as usize].push((name, i, j));
             }
         }
         let mut next = 0;
@@ -172,12 +188,10 @@ impl Printer<'_> {
                 let _ = writeln!(body.out, "let {name} = {expr};");
                 body.names[i] = Some(name);
             }
-        }
-        for (name, m) in outputs {
-            // nalgebra's column-major storage: `.data.0[j][i]` is row i, column j.
-            for (i, j, id) in entries(m, &computed) {
-                let (expr, _) = body.expr(id);
-                let _ = writeln!(body.out, "{name}.data.0[{j}][{i}] = {expr};");
+            for (name, row, col) in &stores[i] {
+                // nalgebra's column-major storage: `.data.0[j][i]` is row i, column j.
+                let (expr, _) = body.expr(Id(i as u32));
+                let _ = writeln!(body.out, "{name}.data.0[{col}][{row}] = {expr};");
             }
         }
         body.out

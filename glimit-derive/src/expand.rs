@@ -430,18 +430,24 @@ fn emit(
     for m in &methods {
         let outputs: Vec<(&str, &Mat)> = m.outputs.iter().map(|(k, v)| (*k, v)).collect();
         let body = if m.name == "state_space" {
-            // The constant entries from templates, the rest from the in-place update.
+            let literal = m
+                .result
+                .replace("a: a,", "a: A,")
+                .replace("b1: b1", "b1: B1")
+                .replace("b2: b2", "b2: B2")
+                .replace("c: c,", "c: C,")
+                .replace("d1: d1", "d1: D1")
+                .replace("d2: d2", "d2: D2");
+            // The constant entries from templates (one copy), the rest from the in-place update.
+            let update = if printer.has_computed(&outputs) {
+                "let mut ss = SS;\nSelf::update_state_space(self, &mut ss);\n"
+            } else {
+                "let ss = SS;\n"
+            };
             format!(
-                "{}const SS: {} = {};\nlet mut ss = SS;\nSelf::update_state_space(self, &mut ss);\n",
+                "{}const SS: {} = {literal};\n{update}",
                 printer.templates(&outputs),
-                m.ret,
-                m.result
-                    .replace("a: a,", "a: A,")
-                    .replace("b1: b1", "b1: B1")
-                    .replace("b2: b2", "b2: B2")
-                    .replace("c: c,", "c: C,")
-                    .replace("d1: d1", "d1: D1")
-                    .replace("d2: d2", "d2: D2")
+                m.ret
             )
         } else {
             printer.body(&outputs)
