@@ -47,3 +47,21 @@ fn f32_models_agree_with_f64_to_f32_precision() {
     assert_eq!(q.check(), Ok(()));
     let _: glimit::__private::nalgebra::SMatrix<f32, 8, 6> = q.position_sensor();
 }
+
+macro_rules! model_with_field_type {
+    ($name:ident, $t:ty) => {
+        #[derive(glimit::IsolatorModel)]
+        #[isolator(spec = "specs/quad.toml")]
+        struct $name {
+            k_cool: $t,
+        }
+    };
+}
+
+model_with_field_type!(FromMacro, f64);
+
+/// Field types that come through `macro_rules!` (`$t:ty`, an invisible group) are seen.
+#[test]
+fn field_types_from_macros_are_recognised() {
+    assert_eq!(FromMacro { k_cool: 1.0 }.check(), Ok(()));
+}

@@ -198,11 +198,20 @@ fn scalar_type(
     fields: &[String],
     errors: &mut Vec<syn::Error>,
 ) -> ScalarType {
-    let type_of = |ty: &syn::Type| match ty {
-        syn::Type::Path(p) if p.qself.is_none() && p.path.is_ident("f64") => Some(ScalarType::F64),
-        syn::Type::Path(p) if p.qself.is_none() && p.path.is_ident("f32") => Some(ScalarType::F32),
-        _ => None,
-    };
+    // A type from a `macro_rules!` `$t:ty` arrives wrapped in an invisible group.
+    fn type_of(ty: &syn::Type) -> Option<ScalarType> {
+        match ty {
+            syn::Type::Group(g) => type_of(&g.elem),
+            syn::Type::Paren(p) => type_of(&p.elem),
+            syn::Type::Path(p) if p.qself.is_none() && p.path.is_ident("f64") => {
+                Some(ScalarType::F64)
+            }
+            syn::Type::Path(p) if p.qself.is_none() && p.path.is_ident("f32") => {
+                Some(ScalarType::F32)
+            }
+            _ => None,
+        }
+    }
     let named: Vec<&attr::Field> = container
         .fields
         .iter()

@@ -48,6 +48,7 @@ extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod discrete;
 pub mod error;
 pub mod model;
 pub mod rows;
