@@ -87,9 +87,7 @@ where
     let ss = m.state_space();
     let sensors = m.sensor_output();
     let mut plant = [T::zero(); 2];
-    for x in [&ss.a] {
-        fold(x, &mut plant);
-    }
+    fold(&ss.a, &mut plant);
     fold(&ss.b1, &mut plant);
     fold(&ss.b2, &mut plant);
     fold(&ss.c, &mut plant);
