@@ -14,7 +14,9 @@ use glimit_firmware_compute::{W1, W1f32, all};
 fn panic(_: &core::panic::PanicInfo) -> ! {
     hprintln!("panic");
     debug::exit(debug::EXIT_FAILURE);
-    loop {}
+    loop {
+        cortex_m::asm::wfi();
+    }
 }
 
 const PAINT: u32 = 0xA5A5_5A5A;
@@ -77,5 +79,7 @@ fn main() -> ! {
     hprintln!("stack f32 state_space {}", used(sp));
     hprintln!("done");
     debug::exit(debug::EXIT_SUCCESS);
-    loop {}
+    loop {
+        cortex_m::asm::wfi();
+    }
 }
