@@ -58,14 +58,20 @@ pub mod validate;
 
 #[cfg(feature = "alloc")]
 pub mod config;
+#[cfg(feature = "alloc")]
+pub mod control;
 #[cfg(feature = "std")]
 pub mod export;
+#[cfg(feature = "alloc")]
+pub mod freq;
 #[cfg(feature = "alloc")]
 pub mod matrices;
 #[cfg(feature = "alloc")]
 pub mod modes;
 #[cfg(feature = "alloc")]
 pub mod reference;
+#[cfg(feature = "alloc")]
+pub mod simulate;
 #[cfg(feature = "spec")]
 pub mod spec;
 #[cfg(feature = "alloc")]

@@ -1,0 +1,252 @@
+//! The g-LIMIT control loops, in decoupled rigid-body coordinates (TM section 5): a
+//! relative-position PI loop on the position sensors and an acceleration loop on the
+//! accelerometers that feeds back the integrated (inertial-velocity, "sky-hook") signal.
+//!
+//! Sensor outputs are mapped to the six DOF with the sensor matrices: `X^ = pinv(T_X^P) dP`
+//! (eq. 74) and `a^ = pinv(T_X^A) A` (eq. 69, the platform's inertial acceleration). The
+//! commanded generalized acceleration `a_cmd` goes to the 2N actuator forces through the
+//! actuator map: `u = pinv(B_2l) a_cmd`, B_2l the lower half of B_2p (least squares, minimum
+//! norm, when 2N > 6). The controller, per DOF:
+//!
+//! ```text
+//! v' = a^ - w_leak v          (leaky integral of the inertial acceleration)
+//! z' = X^                     (integral of the relative position)
+//! a_cmd = -(c v + kp X^ + ki z)
+//! ```
+//!
+//! with `c = 2 pi f_a` (the acceleration loop: inertial damping, which rolls the
+//! transmissibility off at 20 dB/decade), `kp = 2 pi f_p c` (so that the isolation corner
+//! `kp / c` sits at `f_p`, below which base motion passes through and the platform follows
+//! the base within its rattlespace) and `ki = kp 2 pi f_p / 4`. The position loop also
+//! cancels the umbilicals' stiffness with the model (`a_cmd += M_X^-1 K_X X^`), without which
+//! the umbilical spring, not the position loop, would set the isolation corner.
+//!
+//! The controller reads only its own states and the position sensors, so the closed loop has
+//! no algebraic loop through the accelerometers' feedthrough.
+
+use alloc::vec::Vec;
+
+use nalgebra::DMatrix;
+
+use crate::matrices::Matrices;
+
+/// Controller gains from bandwidths (the `[control]` table of a spec, or code).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gains {
+    /// f_p (Hz): the isolation corner set by the relative-position loop.
+    pub position_hz: f64,
+    /// f_a (Hz): the inertial damping of the acceleration loop, `c = 2 pi f_a`.
+    pub acceleration_hz: f64,
+    /// f_leak (Hz): corner of the leaky integrator of the acceleration loop.
+    pub leak_hz: f64,
+}
+
+impl Default for Gains {
+    /// g-LIMIT-like: the isolation corner at 0.008 Hz (the goal's 0.01 Hz with a margin), a
+    /// 1 Hz acceleration loop, a 0.1 mHz leak.
+    fn default() -> Self {
+        Gains {
+            position_hz: 0.008,
+            acceleration_hz: 1.0,
+            leak_hz: 1e-4,
+        }
+    }
+}
+
+/// Which loops are closed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Loops {
+    /// The acceleration (sky-hook) loop.
+    pub acceleration: bool,
+    /// The relative-position PI loop.
+    pub position: bool,
+}
+
+impl Loops {
+    /// Both open.
+    pub const OFF: Loops = Loops {
+        acceleration: false,
+        position: false,
+    };
+    /// Acceleration loop only.
+    pub const ACCELERATION: Loops = Loops {
+        acceleration: true,
+        position: false,
+    };
+    /// Both closed.
+    pub const BOTH: Loops = Loops {
+        acceleration: true,
+        position: true,
+    };
+}
+
+/// A linear controller `xc' = Ac xc + Bc y_s`, `u = Cc xc + Dc y_s`, with 12 states
+/// `[v; z]` and the sensor outputs `y_s = [dP; A]` (4N) as input.
+#[derive(Clone, Debug, PartialEq)]
+#[allow(missing_docs)] // the four matrices of the state-space form above
+pub struct Controller {
+    pub ac: DMatrix<f64>,
+    pub bc: DMatrix<f64>,
+    pub cc: DMatrix<f64>,
+    pub dc: DMatrix<f64>,
+}
+
+/// Why a controller cannot be built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ControlError {
+    /// Fewer than three modules: 2N < 6 actuators cannot command six DOF.
+    #[error("{0} modules give {n} actuator inputs, fewer than the 6 DOF", n = 2 * .0)]
+    TooFewActuators(usize),
+    /// A sensor or actuator map is rank-deficient.
+    #[error("the {0} map is rank-deficient: the six DOF cannot be resolved")]
+    RankDeficient(&'static str),
+}
+
+fn pinv(m: &DMatrix<f64>, what: &'static str) -> Result<DMatrix<f64>, ControlError> {
+    let svd = m.clone().svd(true, true);
+    let (smax, smin) = svd
+        .singular_values
+        .iter()
+        .fold((0.0f64, f64::INFINITY), |(a, b), s| (a.max(*s), b.min(*s)));
+    if !(smin > 1e-9 * smax) {
+        return Err(ControlError::RankDeficient(what));
+    }
+    svd.pseudo_inverse(1e-12 * smax)
+        .map_err(|_| ControlError::RankDeficient(what))
+}
+
+impl Controller {
+    /// The controller for a model's matrices, with the given loops closed.
+    pub fn design(m: &Matrices, gains: &Gains, loops: Loops) -> Result<Controller, ControlError> {
+        let n = m.module_count();
+        if 2 * n < 6 {
+            return Err(ControlError::TooFewActuators(n));
+        }
+        let pp = pinv(&m.position_sensor, "position-sensor")?; // 6 x 2N
+        let pa = pinv(&m.accel_sensor, "accelerometer")?; // 6 x 2N
+        let b2l = m.b2.rows(6, 6).into_owned(); // 6 x 2N
+        let bp = pinv(&b2l, "actuator")?; // 2N x 6
+        let tau = core::f64::consts::TAU;
+        let c = if loops.acceleration {
+            tau * gains.acceleration_hz
+        } else {
+            0.0
+        };
+        let wp = tau * gains.position_hz;
+        let (kp, ki) = if loops.position {
+            let kp = wp * tau * gains.acceleration_hz;
+            (kp, kp * wp / 4.0)
+        } else {
+            (0.0, 0.0)
+        };
+        let leak = tau * gains.leak_hz;
+        let ns = 4 * n;
+        let mut ac = DMatrix::zeros(12, 12);
+        let mut bc = DMatrix::zeros(12, ns);
+        for i in 0..6 {
+            ac[(i, i)] = -leak;
+        }
+        // v' = pa A - leak v; z' = pp dP.
+        bc.view_mut((0, 2 * n), (6, 2 * n)).copy_from(&pa);
+        bc.view_mut((6, 0), (6, 2 * n)).copy_from(&pp);
+        // a_cmd = -(c v + ki z) - kp X^ (+ M_X^-1 K_X X^ with the position loop); u = bp a_cmd.
+        let mut cmd_states = DMatrix::zeros(6, 12);
+        for i in 0..6 {
+            cmd_states[(i, i)] = -c;
+            cmd_states[(i, 6 + i)] = -ki;
+        }
+        let mut cmd_x = DMatrix::<f64>::identity(6, 6) * -kp;
+        if loops.position {
+            cmd_x += &m.minv_k;
+        }
+        let mut cmd_sensors = DMatrix::zeros(6, ns);
+        cmd_sensors
+            .view_mut((0, 0), (6, 2 * n))
+            .copy_from(&(cmd_x * &pp));
+        Ok(Controller {
+            ac,
+            bc,
+            cc: &bp * cmd_states,
+            dc: &bp * cmd_sensors,
+        })
+    }
+}
+
+/// The closed loop of plant and controller: state `[x_p (12); x_c (12)]`, input
+/// `w = [R0''; f_d]`, outputs the sensors `y_s = [dP; A]` (4N) and the platform's inertial
+/// acceleration `[X'' + [R0''; 0]]` (6).
+#[derive(Clone, Debug, PartialEq)]
+#[allow(missing_docs)] // the state-space matrices
+pub struct ClosedLoop {
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    /// Sensor outputs y_s.
+    pub c_sensor: DMatrix<f64>,
+    pub d_sensor: DMatrix<f64>,
+    /// Inertial platform acceleration (translations of the origin, then angular).
+    pub c_accel: DMatrix<f64>,
+    pub d_accel: DMatrix<f64>,
+    /// The control u = k_x [x_p; x_c] + k_w w.
+    pub k_x: DMatrix<f64>,
+    pub k_w: DMatrix<f64>,
+}
+
+impl ClosedLoop {
+    /// Assembles the closed loop. The controller's `Dc` acts on the position sensors only,
+    /// whose feedthrough from u is zero, so `u = Cc x_c + Dc (C_s x_p + D_1s w)`.
+    pub fn new(m: &Matrices, k: &Controller) -> ClosedLoop {
+        let dc_cs = &k.dc * &m.c_sensor; // 2N x 12
+        let dc_d1 = &k.dc * &m.d1_sensor; // 2N x 6
+        let mut k_x = DMatrix::zeros(k.cc.nrows(), 24);
+        k_x.view_mut((0, 0), (k.cc.nrows(), 12)).copy_from(&dc_cs);
+        k_x.view_mut((0, 12), (k.cc.nrows(), 12)).copy_from(&k.cc);
+        let k_w = dc_d1;
+        let mut a = DMatrix::zeros(24, 24);
+        a.view_mut((0, 0), (12, 12)).copy_from(&m.a);
+        a.view_mut((12, 12), (12, 12)).copy_from(&k.ac);
+        // Sensors with u substituted: y_s = C_s x_p + D_1s w + D_2s u.
+        let mut c_sensor = DMatrix::zeros(m.c_sensor.nrows(), 24);
+        c_sensor
+            .view_mut((0, 0), (m.c_sensor.nrows(), 12))
+            .copy_from(&m.c_sensor);
+        c_sensor += &m.d2_sensor * &k_x;
+        let d_sensor = &m.d1_sensor + &m.d2_sensor * &k_w;
+        // Plant: x_p' = A x_p + B1 w + B2 u; controller: x_c' = Ac x_c + Bc y_s.
+        let mut upper = DMatrix::zeros(12, 24);
+        upper.view_mut((0, 0), (12, 12)).copy_from(&m.a);
+        upper += &m.b2 * &k_x;
+        let lower = {
+            let mut l = &k.bc * &c_sensor;
+            let mut ac = l.view_mut((0, 12), (12, 12));
+            ac += &k.ac;
+            l
+        };
+        a.view_mut((0, 0), (12, 24)).copy_from(&upper);
+        a.view_mut((12, 0), (12, 24)).copy_from(&lower);
+        let mut b = DMatrix::zeros(24, 6);
+        b.view_mut((0, 0), (12, 6))
+            .copy_from(&(&m.b1 + &m.b2 * &k_w));
+        b.view_mut((12, 0), (12, 6)).copy_from(&(&k.bc * &d_sensor));
+        // X'' rows of A_p: x_p'[6..12].
+        let c_accel = upper.rows(6, 6).into_owned();
+        let mut d_accel = b.view((6, 0), (6, 6)).into_owned();
+        for i in 0..3 {
+            d_accel[(i, i)] += 1.0; // inertial = relative + base acceleration
+        }
+        ClosedLoop {
+            a,
+            b,
+            c_sensor,
+            d_sensor,
+            c_accel,
+            d_accel,
+            k_x,
+            k_w,
+        }
+    }
+
+    /// The eigenvalues of the closed loop (for stability: all real parts negative).
+    pub fn eigenvalues(&self) -> Vec<nalgebra::Complex<f64>> {
+        self.a.complex_eigenvalues().iter().copied().collect()
+    }
+}

@@ -1,0 +1,348 @@
+//! Time responses: the TM's three verification cases of section 5, on the linear closed
+//! loop (exact zero-order-hold discretization, [`crate::discrete`]) and on the nonlinear
+//! truth model with the same controller (fixed-step RK4), with their outputs compared.
+//!
+//! 1. [`Case::DirectForce`]: a direct disturbance force f_d (a 2 s pulse at the spec's
+//!    disturbance point), controllers off.
+//! 2. [`Case::BaseSine`]: a sinusoidal base acceleration, acceleration loop on.
+//! 3. [`Case::InitialDisplacement`]: an initial platform displacement, both loops on.
+
+use alloc::vec::Vec;
+
+use nalgebra::{DMatrix, DVector, Quaternion, SMatrix, UnitQuaternion, Vector3};
+
+use crate::control::{ClosedLoop, Controller, Loops};
+use crate::discrete::zoh;
+use crate::truth::{Inputs, State, TruthModel};
+
+/// One of the three verification cases.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Case {
+    /// Case 1: direct disturbance force, controllers off.
+    DirectForce,
+    /// Case 2: sinusoidal base acceleration, acceleration loop on.
+    BaseSine,
+    /// Case 3: initial displacement, acceleration and position loops on.
+    InitialDisplacement,
+}
+
+impl Case {
+    /// The case numbered as in the TM (1, 2, 3).
+    pub fn from_number(n: u32) -> Option<Case> {
+        match n {
+            1 => Some(Case::DirectForce),
+            2 => Some(Case::BaseSine),
+            3 => Some(Case::InitialDisplacement),
+            _ => None,
+        }
+    }
+
+    /// The TM's number.
+    pub fn number(self) -> u32 {
+        match self {
+            Case::DirectForce => 1,
+            Case::BaseSine => 2,
+            Case::InitialDisplacement => 3,
+        }
+    }
+
+    /// The loops closed in this case.
+    pub fn loops(self) -> Loops {
+        match self {
+            Case::DirectForce => Loops::OFF,
+            Case::BaseSine => Loops::ACCELERATION,
+            Case::InitialDisplacement => Loops::BOTH,
+        }
+    }
+
+    /// Duration (s) and step (s).
+    pub fn timing(self) -> (f64, f64) {
+        match self {
+            Case::DirectForce => (30.0, 0.01),
+            Case::BaseSine => (30.0, 0.01),
+            Case::InitialDisplacement => (600.0, 0.05),
+        }
+    }
+
+    /// The disturbance w = [R0'' (m/s^2); f_d (N)] at time t, held over each step.
+    pub fn disturbance(self, t: f64) -> [f64; 6] {
+        match self {
+            Case::DirectForce if t < 2.0 => [0.0, 0.0, 0.0, 1e-3, -5e-4, 5e-4],
+            Case::BaseSine => {
+                let s = libm::sin(core::f64::consts::TAU * 0.2 * t);
+                [1e-4 * s, 5e-5 * s, 2e-5 * s, 0.0, 0.0, 0.0]
+            }
+            _ => [0.0; 6],
+        }
+    }
+
+    /// The initial plant state x_p(0) = [X; X'].
+    pub fn initial_state(self) -> [f64; 12] {
+        match self {
+            Case::InitialDisplacement => [
+                1e-3, -5e-4, 5e-4, 1e-3, -1e-3, 5e-4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            ],
+            _ => [0.0; 12],
+        }
+    }
+}
+
+/// The outputs of a simulation: times and the sensor outputs y_s = [dP; A] (4N).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trace {
+    /// t (s).
+    pub time: Vec<f64>,
+    /// y_s at each time (rows: times; columns: the 4N sensor outputs).
+    pub sensors: DMatrix<f64>,
+    /// The rigid-body displacement X at each time (rows: times; 6 columns).
+    pub displacement: DMatrix<f64>,
+}
+
+/// A case run on both models.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Comparison {
+    /// The case.
+    pub case: Case,
+    /// The linear closed loop.
+    pub linear: Trace,
+    /// The nonlinear truth model with the same controller.
+    pub truth: Trace,
+}
+
+impl Comparison {
+    /// Per sensor output: max over time of |linear - truth|, relative to the full scale of
+    /// its sensor group (the largest |truth| of all position sensors, or of all
+    /// accelerometers), so that an output that stays near zero is not divided by ~0.
+    pub fn worst_relative(&self) -> Vec<f64> {
+        let ns = self.linear.sensors.ncols();
+        let half = ns / 2;
+        let scale = |j: usize| {
+            let cols = if j < half { 0..half } else { half..ns };
+            cols.map(|k| self.truth.sensors.column(k).amax())
+                .fold(0.0f64, f64::max)
+        };
+        (0..ns)
+            .map(|j| {
+                let diff = (self.linear.sensors.column(j) - self.truth.sensors.column(j)).amax();
+                let s = scale(j);
+                if s > 0.0 { diff / s } else { diff }
+            })
+            .collect()
+    }
+
+    /// The time after which every DOF of the linear response stays within 2% of the largest
+    /// initial displacement (translations and rotations each), or `None` if it never does.
+    pub fn settling_time(&self) -> Option<f64> {
+        let x = &self.linear.displacement;
+        let bound = |cols: core::ops::Range<usize>| 0.02 * x.row(0).columns(cols.start, 3).amax();
+        let (bt, br) = (bound(0..3), bound(3..6));
+        let outside =
+            |i: usize| x.row(i).columns(0, 3).amax() > bt || x.row(i).columns(3, 3).amax() > br;
+        let last = (0..x.nrows()).rev().find(|&i| outside(i))?;
+        if last + 1 >= x.nrows() {
+            None
+        } else {
+            Some(self.linear.time[last + 1])
+        }
+    }
+}
+
+/// Why a simulation cannot run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SimulateError {
+    /// The closed loop could not be discretized (non-finite entries).
+    #[error("the closed loop cannot be discretized")]
+    Discretization,
+}
+
+fn to_fixed<const R: usize, const C: usize>(m: &DMatrix<f64>) -> SMatrix<f64, R, C> {
+    SMatrix::<f64, R, C>::from_fn(|i, j| m[(i, j)])
+}
+
+/// The linear closed loop, discretized exactly with w held over each step.
+pub fn linear(cl: &ClosedLoop, case: Case) -> Result<Trace, SimulateError> {
+    let (duration, h) = case.timing();
+    let a: SMatrix<f64, 24, 24> = to_fixed(&cl.a);
+    let b: SMatrix<f64, 24, 6> = to_fixed(&cl.b);
+    let (ad, bd) = zoh(&a, &b, h).ok_or(SimulateError::Discretization)?;
+    let steps = (duration / h).round() as usize;
+    let ns = cl.c_sensor.nrows();
+    let mut x = SMatrix::<f64, 24, 1>::zeros();
+    for (i, v) in case.initial_state().iter().enumerate() {
+        x[i] = *v;
+    }
+    let mut time = Vec::with_capacity(steps + 1);
+    let mut sensors = DMatrix::zeros(steps + 1, ns);
+    let mut displacement = DMatrix::zeros(steps + 1, 6);
+    for k in 0..=steps {
+        let t = k as f64 * h;
+        let w = SMatrix::<f64, 6, 1>::from(case.disturbance(t));
+        let xd = DVector::from_column_slice(x.as_slice());
+        let wd = DVector::from_column_slice(w.as_slice());
+        let y = &cl.c_sensor * &xd + &cl.d_sensor * &wd;
+        sensors.row_mut(k).copy_from(&y.transpose());
+        displacement.row_mut(k).copy_from(&x.rows(0, 6).transpose());
+        time.push(t);
+        x = ad * x + bd * w;
+    }
+    Ok(Trace {
+        time,
+        sensors,
+        displacement,
+    })
+}
+
+/// The nonlinear state with the controller's: platform state, quaternion attitude,
+/// controller states.
+#[derive(Clone, Copy)]
+struct Full {
+    r: Vector3<f64>,
+    q: Quaternion<f64>,
+    v: Vector3<f64>,
+    w: Vector3<f64>,
+    xc: SMatrix<f64, 12, 1>,
+}
+
+impl Full {
+    fn add(&self, d: &Full, h: f64) -> Full {
+        Full {
+            r: self.r + d.r * h,
+            q: self.q + d.q * h,
+            v: self.v + d.v * h,
+            w: self.w + d.w * h,
+            xc: self.xc + d.xc * h,
+        }
+    }
+
+    fn state(&self) -> State {
+        let q = UnitQuaternion::from_quaternion(self.q);
+        State {
+            position: self.r,
+            attitude: q.to_rotation_matrix().into_inner(),
+            velocity: self.v,
+            angular_velocity: self.w,
+        }
+    }
+}
+
+struct TruthLoop<'a> {
+    truth: &'a TruthModel,
+    k: &'a Controller,
+}
+
+impl TruthLoop<'_> {
+    /// Derivative and sensor outputs at a full state under held w.
+    fn eval(&self, s: &Full, w: &[f64; 6]) -> (Full, DVector<f64>) {
+        let st = s.state();
+        let n = self.truth.config().module_count();
+        let dp = self.truth.position_readings(&st);
+        // u = Cc x_c + Dc y_s; Dc reads the position sensors only (zero feedthrough from u).
+        let mut ys = DVector::zeros(4 * n);
+        ys.rows_mut(0, 2 * n).copy_from(&dp);
+        let xc = DVector::from_column_slice(s.xc.as_slice());
+        let u = &self.k.cc * &xc + &self.k.dc * &ys;
+        let inputs = Inputs {
+            base_acceleration: Vector3::new(w[0], w[1], w[2]),
+            direct_force: Vector3::new(w[3], w[4], w[5]),
+            actuators: u,
+        };
+        let acc = self.truth.accelerations(&st, &inputs);
+        let a = self
+            .truth
+            .accelerometer_readings(&st, &acc, &inputs.base_acceleration);
+        ys.rows_mut(2 * n, 2 * n).copy_from(&a);
+        let xc_dot = &self.k.ac * &xc + &self.k.bc * &ys;
+        let omega = Quaternion::new(0.0, s.w.x, s.w.y, s.w.z);
+        let d = Full {
+            r: s.v,
+            q: s.q * omega * 0.5,
+            v: acc.linear,
+            w: acc.angular,
+            xc: SMatrix::<f64, 12, 1>::from_column_slice(xc_dot.as_slice()),
+        };
+        (d, ys)
+    }
+}
+
+/// The nonlinear truth model with the controller, integrated by RK4 at the case's step,
+/// with w held over each step (as in the linear discretization).
+pub fn nonlinear(truth: &TruthModel, k: &Controller, case: Case) -> Trace {
+    let (duration, h) = case.timing();
+    let steps = (duration / h).round() as usize;
+    let x0 = case.initial_state();
+    let theta = Vector3::new(x0[3], x0[4], x0[5]);
+    let q0 = UnitQuaternion::from_scaled_axis(theta).into_inner();
+    // X = [x; theta]: the origin's displacement and the small rotation; X' gives r' and
+    // omega at rest (zero here).
+    let mut s = Full {
+        r: Vector3::new(x0[0], x0[1], x0[2]),
+        q: q0,
+        v: Vector3::new(x0[6], x0[7], x0[8]),
+        w: Vector3::new(x0[9], x0[10], x0[11]),
+        xc: SMatrix::zeros(),
+    };
+    let lp = TruthLoop { truth, k };
+    let n = truth.config().module_count();
+    let mut time = Vec::with_capacity(steps + 1);
+    let mut sensors = DMatrix::zeros(steps + 1, 4 * n);
+    let mut displacement = DMatrix::zeros(steps + 1, 6);
+    for step in 0..=steps {
+        let t = step as f64 * h;
+        let w = case.disturbance(t);
+        let (k1, ys) = lp.eval(&s, &w);
+        sensors.row_mut(step).copy_from(&ys.transpose());
+        let rot = UnitQuaternion::from_quaternion(s.q).scaled_axis();
+        displacement
+            .row_mut(step)
+            .copy_from(&nalgebra::RowVector6::new(
+                s.r.x, s.r.y, s.r.z, rot.x, rot.y, rot.z,
+            ));
+        time.push(t);
+        if step == steps {
+            break;
+        }
+        let (k2, _) = lp.eval(&s.add(&k1, h / 2.0), &w);
+        let (k3, _) = lp.eval(&s.add(&k2, h / 2.0), &w);
+        let (k4, _) = lp.eval(&s.add(&k3, h), &w);
+        let mut next = s.add(&k1, h / 6.0);
+        next = next.add(&k2, h / 3.0);
+        next = next.add(&k3, h / 3.0);
+        next = next.add(&k4, h / 6.0);
+        next.q = next.q.normalize();
+        s = next;
+    }
+    Trace {
+        time,
+        sensors,
+        displacement,
+    }
+}
+
+/// Why a case cannot run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum RunError {
+    /// The controller cannot be built.
+    #[error(transparent)]
+    Control(#[from] crate::control::ControlError),
+    /// The closed loop cannot be simulated.
+    #[error(transparent)]
+    Simulate(#[from] SimulateError),
+}
+
+/// Runs a case on both models.
+pub fn run(
+    matrices: &crate::Matrices,
+    truth: &TruthModel,
+    gains: &crate::control::Gains,
+    case: Case,
+) -> Result<Comparison, RunError> {
+    let k = Controller::design(matrices, gains, case.loops())?;
+    let cl = ClosedLoop::new(matrices, &k);
+    let linear = linear(&cl, case)?;
+    let truth = nonlinear(truth, &k, case);
+    Ok(Comparison {
+        case,
+        linear,
+        truth,
+    })
+}
