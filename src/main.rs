@@ -4,13 +4,16 @@
 //! the linearized model of a spec: every matrix of the contract and the open-loop modes.
 //! Bad input prints one line per error, `file:line:col: key: message`, and exits with 2.
 
+mod report;
+
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 use glimit::export::{json_matrices, matlab_matrices};
 use glimit::modes::{Mode, modes};
+use glimit::simulate::Case;
 use glimit::spec::Spec;
 use glimit::{Matrices, Reference};
 use nalgebra::{DMatrix, SMatrix, Vector3};
@@ -30,6 +33,35 @@ struct Cli {
 enum Command {
     /// Print the linearized model of a spec: the matrices of eqs. (60)-(94) and the modes.
     Model(ModelArgs),
+    /// Write the full analysis (model, modes, the TM's three cases, transmissibility, plots)
+    /// into a directory and print a summary.
+    Report(ReportArgs),
+    /// Run one of the TM's section 5 cases (1, 2 or 3) on the linear and the nonlinear model.
+    Simulate(SimulateArgs),
+    /// The open- and closed-loop transmissibility against the g-LIMIT goal.
+    Freq(ReportArgs),
+}
+
+#[derive(Args)]
+struct ReportArgs {
+    /// The spec file.
+    spec: PathBuf,
+    /// Output directory (default: target/glimit-report/<spec name>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Give a runtime parameter a value; repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
+    set: Vec<(String, f64)>,
+}
+
+#[derive(Args)]
+struct SimulateArgs {
+    #[command(flatten)]
+    report: ReportArgs,
+    /// The case: 1 direct force (controllers off), 2 base sine (acceleration loop),
+    /// 3 initial displacement (both loops).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=3))]
+    case: u32,
 }
 
 #[derive(Args)]
@@ -86,20 +118,132 @@ fn parse_theta(s: &str) -> Result<Vector3<f64>, String> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
-        Command::Model(args) => match model(&args) {
-            Ok(text) => {
-                print!("{text}");
-                ExitCode::SUCCESS
+    let result = match cli.command {
+        Command::Model(args) => model(&args),
+        Command::Report(args) => analyse(&args, Task::Report),
+        Command::Simulate(args) => analyse(&args.report, Task::Case(args.case)),
+        Command::Freq(args) => analyse(&args, Task::Freq),
+    };
+    match result {
+        Ok(text) => {
+            print!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(lines) => {
+            for line in lines {
+                eprintln!("error: {line}");
             }
-            Err(lines) => {
-                for line in lines {
-                    eprintln!("error: {line}");
-                }
-                ExitCode::from(2)
-            }
-        },
+            ExitCode::from(2)
+        }
     }
+}
+
+enum Task {
+    Report,
+    Case(u32),
+    Freq,
+}
+
+/// `report`, `simulate` and `freq`.
+fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
+    let lines = |e: glimit::spec::SpecErrors| e.iter().map(|e| e.to_string()).collect::<Vec<_>>();
+    let spec = Spec::from_path(&args.spec).map_err(lines)?;
+    let config = spec.resolve_with(&args.set).map_err(lines)?;
+    let file = args.spec.display().to_string();
+    let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
+    let stem = args
+        .spec
+        .file_stem()
+        .map_or("spec".into(), |s| s.to_string_lossy().into_owned());
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("target/glimit-report").join(&stem));
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| fail(&format!("cannot create {}: {e}", dir.display())))?;
+    let a = report::analysis(&spec, config).map_err(|e| fail(&e))?;
+    let mut out = String::new();
+    let _ = writeln!(out, "{} ({file}) -> {}", spec.name, dir.display());
+    let g = a.gains;
+    let _ = writeln!(
+        out,
+        "controller: position corner {} Hz, acceleration loop {} Hz, leak {} Hz",
+        g.position_hz, g.acceleration_hz, g.leak_hz
+    );
+    let cases: Vec<u32> = match task {
+        Task::Report => vec![1, 2, 3],
+        Task::Case(n) => vec![n],
+        Task::Freq => vec![],
+    };
+    let total = cases.len() + 2;
+    let mut step = 1;
+    if matches!(task, Task::Report) {
+        report::progress(step, total, "model, JSON and MATLAB");
+        std::fs::write(dir.join("model.json"), json_matrices(&a.matrices) + "\n")
+            .map_err(|e| fail(&e))?;
+        std::fs::write(
+            dir.join("model.m"),
+            matlab_matrices(&a.matrices, &spec.name),
+        )
+        .map_err(|e| fail(&e))?;
+        let am = SMatrix::<f64, 12, 12>::from_iterator(a.matrices.a.iter().copied());
+        let modes = modes(&am).map_err(|e| fail(&e))?;
+        let _ = writeln!(out, "open-loop modes:");
+        for (i, m) in modes.iter().enumerate() {
+            let zeta = if m.rigid {
+                "rigid".to_string()
+            } else {
+                format!("{:.4}", m.damping_ratio)
+            };
+            let _ = writeln!(out, "  {}: {:.4} Hz, zeta {zeta}", i + 1, m.frequency_hz);
+        }
+        step += 1;
+    }
+    for n in cases {
+        report::progress(
+            step,
+            total,
+            &format!("case {n}: linear and nonlinear simulation"),
+        );
+        let case = Case::from_number(n).ok_or_else(|| fail(&"no such case"))?;
+        let cmp = report::case(&a, case, &dir).map_err(|e| fail(&e))?;
+        let worst = cmp.worst_relative().into_iter().fold(0.0f64, f64::max);
+        let _ = write!(
+            out,
+            "case {n}: linear vs nonlinear, worst relative difference {worst:.2e} (case{n}.csv, case{n}.svg)"
+        );
+        if case == Case::InitialDisplacement {
+            match cmp.settling_time() {
+                Some(t) => {
+                    let _ = write!(out, "; settles (2%) in {t:.1} s");
+                }
+                None => {
+                    let _ = write!(out, "; does not settle within the run");
+                }
+            }
+        }
+        out.push('\n');
+        step += 1;
+    }
+    if !matches!(task, Task::Case(_)) {
+        report::progress(step, total, "transmissibility");
+        let report::Freq {
+            open,
+            closed,
+            stiffer,
+            eigen_re: eig,
+        } = report::freq(&a, &dir).map_err(|e| fail(&e))?;
+        out.push_str(&report::attenuation_lines(&open, &closed, &stiffer));
+        let worst = eig.iter().fold(f64::NEG_INFINITY, |a, b| a.max(*b));
+        let _ = writeln!(
+            out,
+            "closed loop (both loops): {} eigenvalues, largest real part {worst:.3e} ({})",
+            eig.len(),
+            if worst < 0.0 { "stable" } else { "not stable" }
+        );
+        let _ = writeln!(out, "plots: transmissibility.svg, direct.svg");
+    }
+    Ok(out)
 }
 
 /// The text `glimit model` prints, or its error lines.

@@ -187,3 +187,67 @@ fn matlab_builds_both_plants_with_names() {
     assert!(text.contains("'F_4z'") && text.contains("'dP_4x'") && text.contains("'a_4z'"));
     assert!(text.contains("unc_cg_left = ["));
 }
+
+#[test]
+fn report_writes_every_file_and_a_summary() {
+    let dir = std::env::temp_dir().join(format!("glimit-report-test-{}", std::process::id()));
+    let out = run(&[
+        "report",
+        "specs/glimit.toml",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    for line in [
+        "open-loop modes:",
+        "case 1: linear vs nonlinear",
+        "case 3: linear vs nonlinear",
+        "settles (2%)",
+        "0.01 Hz:",
+        "10 Hz:",
+        "(stable)",
+    ] {
+        assert!(out.contains(line), "summary lacks `{line}`:\n{out}");
+    }
+    for file in [
+        "model.json",
+        "model.m",
+        "case1.csv",
+        "case1.svg",
+        "case2.svg",
+        "case3.svg",
+        "transmissibility.csv",
+        "transmissibility.svg",
+        "direct.svg",
+    ] {
+        let meta = std::fs::metadata(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(meta.len() > 100, "{file} is empty");
+    }
+    let svg = std::fs::read_to_string(dir.join("transmissibility.svg")).unwrap();
+    assert!(svg.contains("frequency (Hz)") && svg.contains("g-LIMIT goal"));
+    let csv = std::fs::read_to_string(dir.join("case3.csv")).unwrap();
+    assert!(csv.starts_with("t,linear_dP_1x,"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn simulate_and_freq_run_alone() {
+    let dir = std::env::temp_dir().join(format!("glimit-sim-test-{}", std::process::id()));
+    let out = run(&[
+        "simulate",
+        "specs/stable.toml",
+        "--case",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.contains("case 2: linear vs nonlinear") && !out.contains("case 1"),
+        "{out}"
+    );
+    let out = run(&["freq", "specs/quad.toml", "--out", dir.to_str().unwrap()]);
+    assert!(
+        out.contains("transmissibility, closed loop") && !out.contains("case"),
+        "{out}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -53,6 +53,20 @@ impl Default for Gains {
     }
 }
 
+#[cfg(feature = "spec")]
+impl Gains {
+    /// The gains of a spec's `[control]` table, with [`Gains::default`] for what it omits.
+    pub fn from_spec(spec: &crate::spec::Spec) -> Gains {
+        let d = Gains::default();
+        let c = spec.control.unwrap_or_default();
+        Gains {
+            position_hz: c.position_hz.unwrap_or(d.position_hz),
+            acceleration_hz: c.acceleration_hz.unwrap_or(d.acceleration_hz),
+            leak_hz: c.leak_hz.unwrap_or(d.leak_hz),
+        }
+    }
+}
+
 /// Which loops are closed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Loops {
@@ -108,7 +122,7 @@ fn pinv(m: &DMatrix<f64>, what: &'static str) -> Result<DMatrix<f64>, ControlErr
         .singular_values
         .iter()
         .fold((0.0f64, f64::INFINITY), |(a, b), s| (a.max(*s), b.min(*s)));
-    if !(smin > 1e-9 * smax) {
+    if smin.is_nan() || smin <= 1e-9 * smax {
         return Err(ControlError::RankDeficient(what));
     }
     svd.pseudo_inverse(1e-12 * smax)

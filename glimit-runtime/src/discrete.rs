@@ -108,7 +108,7 @@ pub fn expm<T: RealField + Copy, const N: usize>(a: &SMatrix<T, N, N>) -> Option
     let mut num = id;
     let mut den = id;
     for (k, ck) in coef.iter().enumerate().skip(1) {
-        power = power * x;
+        power *= x;
         let term = power * c::<T>(*ck);
         num += term;
         if k % 2 == 0 {

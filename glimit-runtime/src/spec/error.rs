@@ -76,6 +76,9 @@ pub enum SpecErrorKind {
     /// An inertia matrix that is not positive definite.
     #[error("the inertia matrix is not positive definite, so M_X is singular")]
     InertiaNotPositiveDefinite,
+    /// A value that must be positive (a bandwidth).
+    #[error("must be a positive number, got {0}")]
+    NotPositive(f64),
     /// A NaN or infinite number.
     #[error("the number is not finite")]
     NonFinite,

@@ -206,6 +206,21 @@ pub struct Spec {
     pub umbilicals: Vec<UmbilicalSpec>,
     /// `uncertainty.umbilical`, 0-based.
     pub uncertain_umbilical: Option<usize>,
+    /// The optional `[control]` table: controller bandwidths for the analysis (Hz).
+    pub control: Option<ControlSpec>,
+}
+
+/// The `[control]` table: bandwidths (Hz) of the g-LIMIT control loops used by the
+/// analysis (`glimit_runtime::control::Gains`); each key is optional and defaults to the
+/// value of `Gains::default()`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControlSpec {
+    /// `position_hz`: the isolation corner set by the relative-position loop.
+    pub position_hz: Option<f64>,
+    /// `acceleration_hz`: the inertial damping of the acceleration loop.
+    pub acceleration_hz: Option<f64>,
+    /// `leak_hz`: the corner of the acceleration loop's leaky integrator.
+    pub leak_hz: Option<f64>,
 }
 
 impl Spec {

@@ -14,8 +14,8 @@ use toml::de::{DeTable, DeValue};
 
 use super::error::{Location, SpecError, SpecErrorKind, SpecErrors};
 use super::{
-    Azimuth, Body, Inertia, ModuleSpec, Parameter, Payload, Point, Scalar, ScalarValue, Spec,
-    Tensor, UmbilicalSpec,
+    Azimuth, Body, ControlSpec, Inertia, ModuleSpec, Parameter, Payload, Point, Scalar,
+    ScalarValue, Spec, Tensor, UmbilicalSpec,
 };
 
 const ROOT_KEYS: &[&str] = &[
@@ -27,6 +27,7 @@ const ROOT_KEYS: &[&str] = &[
     "module",
     "umbilical",
     "uncertainty",
+    "control",
 ];
 const BODY_KEYS: &[&str] = &["mass", "cm", "inertia"];
 const PAYLOAD_KEYS: &[&str] = &["name", "mass", "cm", "inertia"];
@@ -47,6 +48,7 @@ const UMBILICAL_KEYS: &[&str] = &[
     "damping_scale",
 ];
 const UNCERTAINTY_KEYS: &[&str] = &["umbilical"];
+const CONTROL_KEYS: &[&str] = &["position_hz", "acceleration_hz", "leak_hz"];
 
 /// Rust keywords, which cannot name a struct field.
 const KEYWORDS: &[&str] = &[
@@ -550,10 +552,33 @@ impl<'a> Reader<'a> {
                 }
             }
         }
+        let mut control = None;
+        if let Some(v) = Self::get(root, "control")
+            && let Some(t) = self.table(v, "control")
+        {
+            self.unknown_keys(t, "control", CONTROL_KEYS);
+            let mut hz = |key: &str| -> Option<f64> {
+                let v = Self::get(t, key)?;
+                let path = join("control", key);
+                let x = self.number(v, &path)?;
+                if x > 0.0 {
+                    Some(x)
+                } else {
+                    self.error(v.span().start, &path, SpecErrorKind::NotPositive(x));
+                    None
+                }
+            };
+            control = Some(ControlSpec {
+                position_hz: hz("position_hz"),
+                acceleration_hz: hz("acceleration_hz"),
+                leak_hz: hz("leak_hz"),
+            });
+        }
         if !modules_ok {
             return None;
         }
         Some(Spec {
+            control,
             file: self.file.to_owned(),
             name: name?,
             parameters,
