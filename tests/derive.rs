@@ -318,3 +318,45 @@ fn update_state_space_matches_state_space() {
     GLimit.update_state_space(&mut g);
     assert_eq!(g, GLimit::STATE_SPACE);
 }
+
+/// Azimuths can be runtime parameters (degrees or radians): the generated code then calls
+/// the same `libm`-based trigonometry as the runtime, and the methods are not `const`.
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "tests/specs/runtime-azimuth.toml")]
+pub struct RuntimeAzimuth {
+    pub az_2: f64,
+    pub az_3_rad: f64,
+}
+
+#[test]
+fn runtime_azimuths_match_the_reference() {
+    for (deg, rad) in [(210.0, 330.0f64.to_radians()), (200.0, 5.5), (-150.0, 0.3)] {
+        let m = RuntimeAzimuth {
+            az_2: deg,
+            az_3_rad: rad,
+        };
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/specs/runtime-azimuth.toml");
+        let config = Spec::from_path(&path)
+            .unwrap()
+            .resolve(
+                &|n| match n {
+                    "az_2" => Some(deg),
+                    "az_3_rad" => Some(rad),
+                    _ => None,
+                },
+                "test",
+            )
+            .unwrap();
+        let r = Matrices::from_reference(&Reference::new(config).unwrap());
+        for (key, rel) in compare(&Matrices::from_model(&m), &r) {
+            assert!(rel <= BOUND, "{key}: {rel:e}");
+        }
+    }
+    // At the reference azimuths it is the numeric spec, bit for bit in the trigonometry.
+    let m = RuntimeAzimuth {
+        az_2: 210.0,
+        az_3_rad: 330.0f64.to_radians(),
+    };
+    assert_eq!(m.position_sensor().row(2), GLimit.position_sensor().row(2));
+}
