@@ -5,6 +5,9 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+mod common;
+
+use common::symbolic::GLimitSymbolic as Symbolic;
 use glimit::IsolatorModel;
 
 struct Counting;
@@ -36,25 +39,6 @@ static GLOBAL: Counting = Counting;
 #[isolator(spec = "specs/glimit.toml")]
 struct GLimit;
 
-#[derive(glimit::IsolatorModel)]
-#[isolator(spec = "specs/glimit-symbolic.toml")]
-struct Symbolic {
-    mass: f64,
-    ixx: f64,
-    iyy: f64,
-    izz: f64,
-    ixy: f64,
-    ixz: f64,
-    iyz: f64,
-    cm_x: f64,
-    cm_y: f64,
-    cm_z: f64,
-    k_scale_1: f64,
-    k_scale_2: f64,
-    c_scale_1: f64,
-    c_scale_2: f64,
-}
-
 fn evaluate_all<M, const NU: usize, const NY: usize, const NS: usize, const NG: usize>(
     m: &M,
 ) -> usize
@@ -82,22 +66,7 @@ where
 
 #[test]
 fn evaluation_does_not_allocate() {
-    let symbolic = black_box(Symbolic {
-        mass: 25.0,
-        ixx: 0.55,
-        iyy: 0.60,
-        izz: 0.95,
-        ixy: 0.010,
-        ixz: -0.020,
-        iyz: 0.015,
-        cm_x: 0.010,
-        cm_y: -0.005,
-        cm_z: 0.080,
-        k_scale_1: 1.0,
-        k_scale_2: 1.0,
-        c_scale_1: 1.0,
-        c_scale_2: 1.0,
-    });
+    let symbolic = black_box(Symbolic::REFERENCE);
     // The counter itself works: a Vec allocates.
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     black_box(vec![1u8; 16]);

@@ -4,6 +4,9 @@
 
 use std::fmt::Write as _;
 
+mod common;
+
+use common::symbolic::GLimitSymbolic;
 use glimit::Matrices;
 
 #[derive(glimit::IsolatorModel)]
@@ -18,25 +21,6 @@ struct Stable;
 #[isolator(spec = "specs/quad.toml")]
 struct Quad {
     k_cool: f64,
-}
-
-#[derive(glimit::IsolatorModel)]
-#[isolator(spec = "specs/glimit-symbolic.toml")]
-struct GLimitSymbolic {
-    mass: f64,
-    ixx: f64,
-    iyy: f64,
-    izz: f64,
-    ixy: f64,
-    ixz: f64,
-    iyz: f64,
-    cm_x: f64,
-    cm_y: f64,
-    cm_z: f64,
-    k_scale_1: f64,
-    k_scale_2: f64,
-    c_scale_1: f64,
-    c_scale_2: f64,
 }
 
 fn format(m: &Matrices) -> String {
@@ -78,21 +62,6 @@ fn quad() {
 
 #[test]
 fn glimit_symbolic_at_its_defaults() {
-    let m = GLimitSymbolic {
-        mass: 25.0,
-        ixx: 0.55,
-        iyy: 0.60,
-        izz: 0.95,
-        ixy: 0.010,
-        ixz: -0.020,
-        iyz: 0.015,
-        cm_x: 0.010,
-        cm_y: -0.005,
-        cm_z: 0.080,
-        k_scale_1: 1.0,
-        k_scale_2: 1.0,
-        c_scale_1: 1.0,
-        c_scale_2: 1.0,
-    };
+    let m = GLimitSymbolic::REFERENCE;
     insta::assert_snapshot!(format(&Matrices::from_model(&m)));
 }

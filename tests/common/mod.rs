@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)] // each test binary uses its own subset
 
+pub mod symbolic;
+
 use std::path::{Path, PathBuf};
 
 use glimit::spec::Spec;
