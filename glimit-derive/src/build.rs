@@ -341,12 +341,60 @@ pub fn build(g: &mut Graph, spec: &Spec, scalar: &dyn Fn(&mut Graph, &Scalar) ->
     };
     let damping_matrix = umbilical_matrix(alg, true, false);
     let stiffness_matrix = umbilical_matrix(alg, false, false);
-    let minv_k = minv_mul(alg, &stiffness_matrix);
-    let minv_c = minv_mul(alg, &damping_matrix);
-    let neg_k = umbilical_matrix(alg, false, true);
-    let neg_c = umbilical_matrix(alg, true, true);
-    let neg_minv_k = minv_mul(alg, &neg_k);
-    let neg_minv_c = minv_mul(alg, &neg_c);
+    // I_M^-1 r~_Fui per umbilical, shared by the K and C blocks (and section 4's factors).
+    let g_mats: Vec<Mat> = umbilicals
+        .iter()
+        .map(|u| {
+            let r_fu = alg.vsub(&u.attach, &body.cm);
+            let r_fu_skew = alg.skew(&r_fu);
+            alg.mul(&i_inv, &r_fu_skew)
+        })
+        .collect();
+    // M_X^-1 K_X (eq. 83 applied to eq. 60c) per umbilical: the lower block is
+    // sum_i (s_i G_i) (G0_i P_i) with G_i = I_M^-1 r~_Fui, the upper
+    // sum_i (s_i / M) G0_i P_i + r~_c (lower); G0_i P_i is numeric when the geometry is.
+    let minv_umbilical = |alg: &mut Alg<'_>, damping: bool, negate: bool| -> Mat {
+        let mut top = alg.zeros(3, 6);
+        let mut y = alg.zeros(3, 6);
+        for ((u, p), g_i) in umbilicals.iter().zip(&p_mats).zip(&g_mats) {
+            let coef = if damping { &u.damping } else { &u.stiffness };
+            let gp0 = alg.mul(&coef.base, p);
+            let gp0 = if negate { alg.neg(&gp0) } else { gp0 };
+            // The scale s_i goes onto G_i (9 entries) below and, with 1/M, onto the numbers
+            // above: (s_i / M) G0_i P_i.
+            let (per_mass, sg) = match coef.scale {
+                Some(sc) => (alg.g.mul(sc, inv_mass), alg.scale(sc, g_i)),
+                None => (inv_mass, g_i.clone()),
+            };
+            let gp = alg.scale(per_mass, &gp0);
+            // (s_i G_i) G0_i P_i = [W, -W r~_ui] with W = (s_i G_i) G0_i: P_i = [I, -r~_ui]
+            // (eq. 31) applied after the 3x3 product, not before.
+            let base = if negate {
+                alg.neg(&coef.base)
+            } else {
+                coef.base.clone()
+            };
+            let w = alg.mul(&sg, &base);
+            let r_u_skew = alg.skew(&u.attach);
+            let minus_r_u = alg.neg(&r_u_skew); // numeric: the sign folds
+            let w_r = alg.mul(&w, &minus_r_u);
+            let mut yi = alg.zeros(3, 6);
+            yi.put(0, 0, &w);
+            yi.put(0, 3, &w_r);
+            top = alg.add(&top, &gp);
+            y = alg.add(&y, &yi);
+        }
+        let arm = alg.mul(&r_c_skew, &y);
+        let top = alg.add(&top, &arm);
+        let mut out = alg.zeros(6, 6);
+        out.put(0, 0, &top);
+        out.put(3, 0, &y);
+        out
+    };
+    let minv_k = minv_umbilical(alg, false, false);
+    let minv_c = minv_umbilical(alg, true, false);
+    let neg_minv_k = minv_umbilical(alg, false, true);
+    let neg_minv_c = minv_umbilical(alg, true, true);
     let r_fu_skews: Vec<Mat> = umbilicals
         .iter()
         .map(|u| {
