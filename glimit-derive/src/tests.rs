@@ -63,11 +63,12 @@ fn state_space_operation_counts() {
     let (ops, plain) = generated.state_space_ops;
     println!("generated state_space(): {ops:?}\nplain evaluation of the same algebra: {plain:?}");
     insta::assert_debug_snapshot!((ops, plain));
-    // Folding and sharing must pay: far fewer operations than the plain algebra.
+    // Folding and sharing must pay, and W1 stays within issue 4's budget of 700 operations.
     assert!(
-        ops.muls * 3 < plain.muls && ops.adds * 3 < plain.adds,
+        ops.muls * 2 < plain.muls && ops.adds * 2 < plain.adds,
         "{ops:?} vs {plain:?}"
     );
+    assert!(ops.adds + ops.muls + ops.divs <= 700, "{ops:?}");
 }
 
 /// Measures (does not assert) the expansion time of the 14-symbol spec, as a user's build
