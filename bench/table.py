@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Reads criterion's estimates (target/criterion/*/*/new/estimates.json) from the last
-`cargo bench --bench evaluate` and prints the table of BENCHMARKS.md: the mean time of each
+`cargo bench --bench evaluate` and prints the table of BENCHMARKS.md: the time (criterion's slope estimate) of each
 evaluator and its ratio to the reference evaluator of the same workload, same run."""
 import json
 import pathlib
@@ -14,7 +14,9 @@ for group in ["W1 symbolic", "W2 numeric"]:
     for bench in sorted(gdir.iterdir()):
         est = bench / "new" / "estimates.json"
         if est.exists():
-            mean = json.loads(est.read_text())["mean"]["point_estimate"]
+            e = json.loads(est.read_text())
+            # criterion reports the slope of its linear sampling when it has one, as here.
+            mean = (e.get("slope") or e["mean"])["point_estimate"]
             name = json.loads((bench / "new" / "benchmark.json").read_text())["function_id"]
             rows.append((name, mean))
     ref = dict(rows).get("reference (fixed-size nalgebra)")
