@@ -133,3 +133,33 @@ fn transmissibility_passes_static_and_attenuates_with_control() {
     };
     assert!(at(&t_closed, 1.0) < at(&t_open, 1.0));
 }
+
+/// Any scenario, not only the TM's three: an initial rate and a base-acceleration step,
+/// open loop, on the four-module spec.
+#[test]
+fn custom_scenarios_agree_too() {
+    use glimit::simulate::{Scenario, linear, nonlinear};
+    let (m, truth) = setup("quad.toml");
+    let k = Controller::design(&m, &Gains::default(), Loops::OFF).unwrap();
+    let cl = ClosedLoop::new(&m, &k);
+    let step = |t: f64| {
+        if t > 1.0 {
+            [2e-5, 0.0, -1e-5, 0.0, 0.0, 0.0]
+        } else {
+            [0.0; 6]
+        }
+    };
+    let scenario = Scenario {
+        duration: 20.0,
+        step: 0.01,
+        initial_state: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 0.0, 2e-4],
+        disturbance: &step,
+    };
+    let lin = linear(&cl, &scenario).unwrap();
+    let tru = nonlinear(&truth, &k, &scenario);
+    let scale = tru.sensors.amax();
+    let diff = (&lin.sensors - &tru.sensors).amax();
+    println!("custom scenario: {:.2e}", diff / scale);
+    assert!(diff < AGREEMENT * scale);
+    assert!(lin.sensors.amax() > 0.0);
+}

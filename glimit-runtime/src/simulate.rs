@@ -6,6 +6,8 @@
 //!    disturbance point), controllers off.
 //! 2. [`Case::BaseSine`]: a sinusoidal base acceleration, acceleration loop on.
 //! 3. [`Case::InitialDisplacement`]: an initial platform displacement, both loops on.
+//!
+//! Any other input history and initial state run the same way as a [`Scenario`].
 
 use alloc::vec::Vec;
 
@@ -87,6 +89,38 @@ impl Case {
     }
 }
 
+/// What a simulation runs: any disturbance history and initial state, with w held over
+/// each step (zero-order hold). [`Case::scenario`] gives the TM's three.
+#[derive(Clone, Copy)]
+pub struct Scenario<'a> {
+    /// Duration (s).
+    pub duration: f64,
+    /// Step (s): the ZOH period of the linear model and the RK4 step of the nonlinear one.
+    pub step: f64,
+    /// x_p(0) = [X; X'] (m, rad, m/s, rad/s).
+    pub initial_state: [f64; 12],
+    /// w(t) = [R0'' (m/s^2, inertial); f_d (N, platform axes)].
+    pub disturbance: &'a dyn Fn(f64) -> [f64; 6],
+}
+
+impl Case {
+    /// The case as a scenario.
+    pub fn scenario(self) -> Scenario<'static> {
+        let (duration, step) = self.timing();
+        let disturbance: &'static dyn Fn(f64) -> [f64; 6] = match self {
+            Case::DirectForce => &|t| Case::DirectForce.disturbance(t),
+            Case::BaseSine => &|t| Case::BaseSine.disturbance(t),
+            Case::InitialDisplacement => &|t| Case::InitialDisplacement.disturbance(t),
+        };
+        Scenario {
+            duration,
+            step,
+            initial_state: self.initial_state(),
+            disturbance,
+        }
+    }
+}
+
 /// The outputs of a simulation: times and the sensor outputs y_s = [dP; A] (4N).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trace {
@@ -160,15 +194,15 @@ fn to_fixed<const R: usize, const C: usize>(m: &DMatrix<f64>) -> SMatrix<f64, R,
 }
 
 /// The linear closed loop, discretized exactly with w held over each step.
-pub fn linear(cl: &ClosedLoop, case: Case) -> Result<Trace, SimulateError> {
-    let (duration, h) = case.timing();
+pub fn linear(cl: &ClosedLoop, scenario: &Scenario<'_>) -> Result<Trace, SimulateError> {
+    let (duration, h) = (scenario.duration, scenario.step);
     let a: SMatrix<f64, 24, 24> = to_fixed(&cl.a);
     let b: SMatrix<f64, 24, 6> = to_fixed(&cl.b);
     let (ad, bd) = zoh(&a, &b, h).ok_or(SimulateError::Discretization)?;
     let steps = (duration / h).round() as usize;
     let ns = cl.c_sensor.nrows();
     let mut x = SMatrix::<f64, 24, 1>::zeros();
-    for (i, v) in case.initial_state().iter().enumerate() {
+    for (i, v) in scenario.initial_state.iter().enumerate() {
         x[i] = *v;
     }
     let mut time = Vec::with_capacity(steps + 1);
@@ -176,7 +210,7 @@ pub fn linear(cl: &ClosedLoop, case: Case) -> Result<Trace, SimulateError> {
     let mut displacement = DMatrix::zeros(steps + 1, 6);
     for k in 0..=steps {
         let t = k as f64 * h;
-        let w = SMatrix::<f64, 6, 1>::from(case.disturbance(t));
+        let w = SMatrix::<f64, 6, 1>::from((scenario.disturbance)(t));
         let xd = DVector::from_column_slice(x.as_slice());
         let wd = DVector::from_column_slice(w.as_slice());
         let y = &cl.c_sensor * &xd + &cl.d_sensor * &wd;
@@ -264,12 +298,12 @@ impl TruthLoop<'_> {
     }
 }
 
-/// The nonlinear truth model with the controller, integrated by RK4 at the case's step,
+/// The nonlinear truth model with the controller, integrated by RK4 at the scenario's step,
 /// with w held over each step (as in the linear discretization).
-pub fn nonlinear(truth: &TruthModel, k: &Controller, case: Case) -> Trace {
-    let (duration, h) = case.timing();
+pub fn nonlinear(truth: &TruthModel, k: &Controller, scenario: &Scenario<'_>) -> Trace {
+    let (duration, h) = (scenario.duration, scenario.step);
     let steps = (duration / h).round() as usize;
-    let x0 = case.initial_state();
+    let x0 = scenario.initial_state;
     let theta = Vector3::new(x0[3], x0[4], x0[5]);
     let q0 = UnitQuaternion::from_scaled_axis(theta).into_inner();
     // X = [x; theta]: the origin's displacement and the small rotation; X' gives r' and
@@ -288,7 +322,7 @@ pub fn nonlinear(truth: &TruthModel, k: &Controller, case: Case) -> Trace {
     let mut displacement = DMatrix::zeros(steps + 1, 6);
     for step in 0..=steps {
         let t = step as f64 * h;
-        let w = case.disturbance(t);
+        let w = (scenario.disturbance)(t);
         let (k1, ys) = lp.eval(&s, &w);
         sensors.row_mut(step).copy_from(&ys.transpose());
         let rot = UnitQuaternion::from_quaternion(s.q).scaled_axis();
@@ -338,8 +372,9 @@ pub fn run(
 ) -> Result<Comparison, RunError> {
     let k = Controller::design(matrices, gains, case.loops())?;
     let cl = ClosedLoop::new(matrices, &k);
-    let linear = linear(&cl, case)?;
-    let truth = nonlinear(truth, &k, case);
+    let scenario = case.scenario();
+    let linear = linear(&cl, &scenario)?;
+    let truth = nonlinear(truth, &k, &scenario);
     Ok(Comparison {
         case,
         linear,
