@@ -134,8 +134,8 @@ fn transmissibility_passes_static_and_attenuates_with_control() {
     assert!(at(&t_closed, 1.0) < at(&t_open, 1.0));
 }
 
-/// Any scenario, not only the TM's three: an initial rate and a base-acceleration step,
-/// open loop, on the four-module spec.
+/// Any scenario, not only the TM's three: an initial rate, a base-acceleration step and an
+/// actuator force pulse, open loop, on the four-module spec.
 #[test]
 fn custom_scenarios_agree_too() {
     use glimit::simulate::{Scenario, linear, nonlinear};
@@ -154,6 +154,13 @@ fn custom_scenarios_agree_too() {
         step: 0.01,
         initial_state: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 0.0, 2e-4],
         disturbance: &step,
+        actuators: Some(&|t: f64| {
+            if (2.0..3.0).contains(&t) {
+                vec![1e-3, 0.0, 0.0, -1e-3]
+            } else {
+                vec![]
+            }
+        }),
     };
     let lin = linear(&cl, &scenario).unwrap();
     let tru = nonlinear(&truth, &k, &scenario);

@@ -200,9 +200,13 @@ pub struct ClosedLoop {
     /// Inertial platform acceleration (translations of the origin, then angular).
     pub c_accel: DMatrix<f64>,
     pub d_accel: DMatrix<f64>,
-    /// The control u = k_x [x_p; x_c] + k_w w.
+    /// The control u = k_x [x_p; x_c] + k_w w (+ any feedforward u_ff).
     pub k_x: DMatrix<f64>,
     pub k_w: DMatrix<f64>,
+    /// Feedforward actuator forces u_ff (2N, added to the controller's): state input.
+    pub b_u: DMatrix<f64>,
+    /// u_ff to the sensor outputs.
+    pub d_sensor_u: DMatrix<f64>,
 }
 
 impl ClosedLoop {
@@ -225,6 +229,11 @@ impl ClosedLoop {
             .copy_from(&m.c_sensor);
         c_sensor += &m.d2_sensor * &k_x;
         let d_sensor = &m.d1_sensor + &m.d2_sensor * &k_w;
+        let mut b_u = DMatrix::zeros(24, m.b2.ncols());
+        b_u.view_mut((0, 0), (12, m.b2.ncols())).copy_from(&m.b2);
+        b_u.view_mut((12, 0), (12, m.b2.ncols()))
+            .copy_from(&(&k.bc * &m.d2_sensor));
+        let d_sensor_u = m.d2_sensor.clone();
         // Plant: x_p' = A x_p + B1 w + B2 u; controller: x_c' = Ac x_c + Bc y_s.
         let mut upper = DMatrix::zeros(12, 24);
         upper.view_mut((0, 0), (12, 12)).copy_from(&m.a);
@@ -256,6 +265,8 @@ impl ClosedLoop {
             d_accel,
             k_x,
             k_w,
+            b_u,
+            d_sensor_u,
         }
     }
 

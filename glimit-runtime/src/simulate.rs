@@ -101,6 +101,9 @@ pub struct Scenario<'a> {
     pub initial_state: [f64; 12],
     /// w(t) = [R0'' (m/s^2, inertial); f_d (N, platform axes)].
     pub disturbance: &'a dyn Fn(f64) -> [f64; 6],
+    /// Feedforward actuator forces u_ff(t) (2N, module axes), added to the controller's;
+    /// `None` for none.
+    pub actuators: Option<&'a dyn Fn(f64) -> Vec<f64>>,
 }
 
 impl Case {
@@ -117,6 +120,7 @@ impl Case {
             step,
             initial_state: self.initial_state(),
             disturbance,
+            actuators: None,
         }
     }
 }
@@ -197,8 +201,13 @@ fn to_fixed<const R: usize, const C: usize>(m: &DMatrix<f64>) -> SMatrix<f64, R,
 pub fn linear(cl: &ClosedLoop, scenario: &Scenario<'_>) -> Result<Trace, SimulateError> {
     let (duration, h) = (scenario.duration, scenario.step);
     let a: SMatrix<f64, 24, 24> = to_fixed(&cl.a);
-    let b: SMatrix<f64, 24, 6> = to_fixed(&cl.b);
-    let (ad, bd) = zoh(&a, &b, h).ok_or(SimulateError::Discretization)?;
+    // Psi = integral_0^h e^(A s) ds, once; then Bd = Psi B for w and for u_ff.
+    let (ad, psi) =
+        zoh(&a, &SMatrix::<f64, 24, 24>::identity(), h).ok_or(SimulateError::Discretization)?;
+    let psi = DMatrix::from_column_slice(24, 24, psi.as_slice());
+    let bd_w: SMatrix<f64, 24, 6> = to_fixed(&(&psi * &cl.b));
+    let bd_u = &psi * &cl.b_u;
+    let nu = cl.b_u.ncols();
     let steps = (duration / h).round() as usize;
     let ns = cl.c_sensor.nrows();
     let mut x = SMatrix::<f64, 24, 1>::zeros();
@@ -211,19 +220,31 @@ pub fn linear(cl: &ClosedLoop, scenario: &Scenario<'_>) -> Result<Trace, Simulat
     for k in 0..=steps {
         let t = k as f64 * h;
         let w = SMatrix::<f64, 6, 1>::from((scenario.disturbance)(t));
+        let u = feedforward(scenario, t, nu);
         let xd = DVector::from_column_slice(x.as_slice());
         let wd = DVector::from_column_slice(w.as_slice());
-        let y = &cl.c_sensor * &xd + &cl.d_sensor * &wd;
+        let y = &cl.c_sensor * &xd + &cl.d_sensor * &wd + &cl.d_sensor_u * &u;
         sensors.row_mut(k).copy_from(&y.transpose());
         displacement.row_mut(k).copy_from(&x.rows(0, 6).transpose());
         time.push(t);
-        x = ad * x + bd * w;
+        let bu = &bd_u * &u;
+        x = ad * x + bd_w * w + SMatrix::<f64, 24, 1>::from_column_slice(bu.as_slice());
     }
     Ok(Trace {
         time,
         sensors,
         displacement,
     })
+}
+
+fn feedforward(scenario: &Scenario<'_>, t: f64, nu: usize) -> DVector<f64> {
+    match scenario.actuators {
+        Some(f) => {
+            let v = f(t);
+            DVector::from_fn(nu, |i, _| v.get(i).copied().unwrap_or(0.0))
+        }
+        None => DVector::zeros(nu),
+    }
 }
 
 /// The nonlinear state with the controller's: platform state, quaternion attitude,
@@ -266,7 +287,7 @@ struct TruthLoop<'a> {
 
 impl TruthLoop<'_> {
     /// Derivative and sensor outputs at a full state under held w.
-    fn eval(&self, s: &Full, w: &[f64; 6]) -> (Full, DVector<f64>) {
+    fn eval(&self, s: &Full, w: &[f64; 6], u_ff: &DVector<f64>) -> (Full, DVector<f64>) {
         let st = s.state();
         let n = self.truth.config().module_count();
         let dp = self.truth.position_readings(&st);
@@ -274,7 +295,7 @@ impl TruthLoop<'_> {
         let mut ys = DVector::zeros(4 * n);
         ys.rows_mut(0, 2 * n).copy_from(&dp);
         let xc = DVector::from_column_slice(s.xc.as_slice());
-        let u = &self.k.cc * &xc + &self.k.dc * &ys;
+        let u = &self.k.cc * &xc + &self.k.dc * &ys + u_ff;
         let inputs = Inputs {
             base_acceleration: Vector3::new(w[0], w[1], w[2]),
             direct_force: Vector3::new(w[3], w[4], w[5]),
@@ -323,7 +344,8 @@ pub fn nonlinear(truth: &TruthModel, k: &Controller, scenario: &Scenario<'_>) ->
     for step in 0..=steps {
         let t = step as f64 * h;
         let w = (scenario.disturbance)(t);
-        let (k1, ys) = lp.eval(&s, &w);
+        let u_ff = feedforward(scenario, t, 2 * n);
+        let (k1, ys) = lp.eval(&s, &w, &u_ff);
         sensors.row_mut(step).copy_from(&ys.transpose());
         let rot = UnitQuaternion::from_quaternion(s.q).scaled_axis();
         displacement
@@ -335,9 +357,9 @@ pub fn nonlinear(truth: &TruthModel, k: &Controller, scenario: &Scenario<'_>) ->
         if step == steps {
             break;
         }
-        let (k2, _) = lp.eval(&s.add(&k1, h / 2.0), &w);
-        let (k3, _) = lp.eval(&s.add(&k2, h / 2.0), &w);
-        let (k4, _) = lp.eval(&s.add(&k3, h), &w);
+        let (k2, _) = lp.eval(&s.add(&k1, h / 2.0), &w, &u_ff);
+        let (k3, _) = lp.eval(&s.add(&k2, h / 2.0), &w, &u_ff);
+        let (k4, _) = lp.eval(&s.add(&k3, h), &w, &u_ff);
         let mut next = s.add(&k1, h / 6.0);
         next = next.add(&k2, h / 3.0);
         next = next.add(&k3, h / 3.0);
