@@ -341,15 +341,16 @@ pub fn build(g: &mut Graph, spec: &Spec, scalar: &dyn Fn(&mut Graph, &Scalar) ->
     };
     let damping_matrix = umbilical_matrix(alg, true, false);
     let stiffness_matrix = umbilical_matrix(alg, false, false);
-    // I_M^-1 r~_Fui per umbilical, shared by the K and C blocks (and section 4's factors).
-    let g_mats: Vec<Mat> = umbilicals
+    // r~_Fui = (r_ui - r_c)~ per umbilical, and G_i = I_M^-1 r~_Fui, shared by the K and C
+    // blocks and by section 4's factors.
+    let r_fu_skews: Vec<Mat> = umbilicals
         .iter()
         .map(|u| {
             let r_fu = alg.vsub(&u.attach, &body.cm);
-            let r_fu_skew = alg.skew(&r_fu);
-            alg.mul(&i_inv, &r_fu_skew)
+            alg.skew(&r_fu)
         })
         .collect();
+    let g_mats: Vec<Mat> = r_fu_skews.iter().map(|r| alg.mul(&i_inv, r)).collect();
     // M_X^-1 K_X (eq. 83 applied to eq. 60c) per umbilical: the lower block is
     // sum_i (s_i G_i) (G0_i P_i) with G_i = I_M^-1 r~_Fui, the upper
     // sum_i (s_i / M) G0_i P_i + r~_c (lower); G0_i P_i is numeric when the geometry is.
@@ -395,13 +396,6 @@ pub fn build(g: &mut Graph, spec: &Spec, scalar: &dyn Fn(&mut Graph, &Scalar) ->
     let minv_c = minv_umbilical(alg, true, false);
     let neg_minv_k = minv_umbilical(alg, false, true);
     let neg_minv_c = minv_umbilical(alg, true, true);
-    let r_fu_skews: Vec<Mat> = umbilicals
-        .iter()
-        .map(|u| {
-            let r_fu = alg.vsub(&u.attach, &body.cm);
-            alg.skew(&r_fu)
-        })
-        .collect();
 
     // A_p (eq. 76).
     let mut a = alg.zeros(12, 12);

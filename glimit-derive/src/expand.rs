@@ -239,6 +239,19 @@ fn scalar_type(
     scalar
 }
 
+/// The `StateSpace` struct literal, each field the local `name(field)` (the output itself, or
+/// its `const` template).
+fn state_space_literal(name: impl Fn(&str) -> String) -> String {
+    let fields: Vec<String> = ["a", "b1", "b2", "c", "d1", "d2"]
+        .iter()
+        .map(|k| format!("{k}: {}", name(k)))
+        .collect();
+    format!(
+        "::glimit::__private::StateSpace {{ {} }}",
+        fields.join(", ")
+    )
+}
+
 fn state_space_outputs(m: &Model) -> Vec<(&'static str, &Mat)> {
     vec![
         ("a", &m.a),
@@ -274,7 +287,6 @@ fn emit(
     let (nu, ny, ns, ng) = (2 * n, 2 * n + 6, 4 * n, 3 * u);
     let smat =
         |r: usize, c: usize| format!("::glimit::__private::nalgebra::SMatrix<{t}, {r}, {c}>");
-    let rows = |local: &str| local.to_string();
     let constness =
         if (0..g.len()).any(|i| matches!(g.node(crate::graph::Id(i as u32)), Node::Trig(..))) {
             ""
@@ -286,15 +298,10 @@ fn emit(
         doc,
         ret: smat(m.rows, m.cols),
         outputs: vec![("m", m.clone())],
-        result: rows("m"),
+        result: "m".to_string(),
     };
-    let factor = |l: &str, r: &str| {
-        format!(
-            "::glimit::__private::Factor {{ left: {}, right: {} }}",
-            rows(l),
-            rows(r)
-        )
-    };
+    let factor =
+        |l: &str, r: &str| format!("::glimit::__private::Factor {{ left: {l}, right: {r} }}");
     let mut unc_outputs = Vec::new();
     let optional = |key: &str,
                     pair: &Option<(Mat, Mat)>,
@@ -379,15 +386,7 @@ fn emit(
                 .into_iter()
                 .map(|(k, m)| (k, m.clone()))
                 .collect(),
-            result: format!(
-                "::glimit::__private::StateSpace {{ a: {}, b1: {}, b2: {}, c: {}, d1: {}, d2: {} }}",
-                rows("a"),
-                rows("b1"),
-                rows("b2"),
-                rows("c"),
-                rows("d1"),
-                rows("d2")
-            ),
+            result: state_space_literal(str::to_string),
         },
         Method {
             name: "sensor_output",
@@ -398,12 +397,7 @@ fn emit(
                 ("d1", model.d1_sensor.clone()),
                 ("d2", model.d2_sensor.clone()),
             ],
-            result: format!(
-                "::glimit::__private::SensorOutput {{ c: {}, d1: {}, d2: {} }}",
-                rows("c"),
-                rows("d1"),
-                rows("d2")
-            ),
+            result: "::glimit::__private::SensorOutput { c, d1, d2 }".to_string(),
         },
         Method {
             name: "uncertainty",
@@ -439,14 +433,7 @@ fn emit(
     for m in &methods {
         let outputs: Vec<(&str, &Mat)> = m.outputs.iter().map(|(k, v)| (*k, v)).collect();
         let body = if m.name == "state_space" {
-            let literal = m
-                .result
-                .replace("a: a,", "a: A,")
-                .replace("b1: b1", "b1: B1")
-                .replace("b2: b2", "b2: B2")
-                .replace("c: c,", "c: C,")
-                .replace("d1: d1", "d1: D1")
-                .replace("d2: d2", "d2: D2");
+            let literal = state_space_literal(str::to_uppercase);
             // The constant entries from templates (one copy), the rest from the in-place update.
             let update = if printer.has_computed(&outputs) {
                 "let mut ss = SS;\nSelf::update_state_space(self, &mut ss);\n"
@@ -515,7 +502,7 @@ fn emit(
             "::glimit::__private::validate::finite_parameter(self.{f} as f64, \"the field `{f}`\")?;\n"
         ));
     }
-    for (k, body) in model.bodies.iter().enumerate() {
+    for body in &model.bodies {
         let symbolic = std::iter::once(body.mass)
             .chain(body.inertia.e.iter().copied())
             .any(|id| g.value(id).is_none());
@@ -533,7 +520,6 @@ fn emit(
              ::glimit::__private::validate::validate_body(mass[(0, 0)] as f64, &inertia)?; }}\n",
             what = body.what.replace('\n', " ")
         ));
-        let _ = k;
     }
     check.push_str(
         "let ss = Self::state_space(self);\n\
