@@ -153,14 +153,14 @@ fn custom_scenarios_agree_too() {
         duration: 20.0,
         step: 0.01,
         initial_state: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 0.0, 2e-4],
-        disturbance: &step,
-        actuators: Some(&|t: f64| {
+        disturbance: Box::new(step),
+        actuators: Some(Box::new(|t: f64| {
             if (2.0..3.0).contains(&t) {
                 vec![1e-3, 0.0, 0.0, -1e-3]
             } else {
                 vec![]
             }
-        }),
+        })),
     };
     let lin = linear(&cl, &scenario).unwrap();
     let tru = nonlinear(&truth, &k, &scenario);

@@ -219,9 +219,6 @@ impl ClosedLoop {
         k_x.view_mut((0, 0), (k.cc.nrows(), 12)).copy_from(&dc_cs);
         k_x.view_mut((0, 12), (k.cc.nrows(), 12)).copy_from(&k.cc);
         let k_w = dc_d1;
-        let mut a = DMatrix::zeros(24, 24);
-        a.view_mut((0, 0), (12, 12)).copy_from(&m.a);
-        a.view_mut((12, 12), (12, 12)).copy_from(&k.ac);
         // Sensors with u substituted: y_s = C_s x_p + D_1s w + D_2s u.
         let mut c_sensor = DMatrix::zeros(m.c_sensor.nrows(), 24);
         c_sensor
@@ -244,6 +241,7 @@ impl ClosedLoop {
             ac += &k.ac;
             l
         };
+        let mut a = DMatrix::zeros(24, 24);
         a.view_mut((0, 0), (12, 24)).copy_from(&upper);
         a.view_mut((12, 0), (12, 24)).copy_from(&lower);
         let mut b = DMatrix::zeros(24, 6);

@@ -9,6 +9,7 @@
 //!
 //! Any other input history and initial state run the same way as a [`Scenario`].
 
+use alloc::boxed::Box;
 use alloc::vec::Vec;
 
 use nalgebra::{DMatrix, DVector, Quaternion, SMatrix, UnitQuaternion, Vector3};
@@ -91,7 +92,6 @@ impl Case {
 
 /// What a simulation runs: any disturbance history and initial state, with w held over
 /// each step (zero-order hold). [`Case::scenario`] gives the TM's three.
-#[derive(Clone, Copy)]
 pub struct Scenario<'a> {
     /// Duration (s).
     pub duration: f64,
@@ -100,26 +100,21 @@ pub struct Scenario<'a> {
     /// x_p(0) = [X; X'] (m, rad, m/s, rad/s).
     pub initial_state: [f64; 12],
     /// w(t) = [R0'' (m/s^2, inertial); f_d (N, platform axes)].
-    pub disturbance: &'a dyn Fn(f64) -> [f64; 6],
+    pub disturbance: Box<dyn Fn(f64) -> [f64; 6] + 'a>,
     /// Feedforward actuator forces u_ff(t) (2N, module axes), added to the controller's;
     /// `None` for none.
-    pub actuators: Option<&'a dyn Fn(f64) -> Vec<f64>>,
+    pub actuators: Option<Box<dyn Fn(f64) -> Vec<f64> + 'a>>,
 }
 
 impl Case {
     /// The case as a scenario.
     pub fn scenario(self) -> Scenario<'static> {
         let (duration, step) = self.timing();
-        let disturbance: &'static dyn Fn(f64) -> [f64; 6] = match self {
-            Case::DirectForce => &|t| Case::DirectForce.disturbance(t),
-            Case::BaseSine => &|t| Case::BaseSine.disturbance(t),
-            Case::InitialDisplacement => &|t| Case::InitialDisplacement.disturbance(t),
-        };
         Scenario {
             duration,
             step,
             initial_state: self.initial_state(),
-            disturbance,
+            disturbance: Box::new(move |t| self.disturbance(t)),
             actuators: None,
         }
     }
@@ -238,7 +233,7 @@ pub fn linear(cl: &ClosedLoop, scenario: &Scenario<'_>) -> Result<Trace, Simulat
 }
 
 fn feedforward(scenario: &Scenario<'_>, t: f64, nu: usize) -> DVector<f64> {
-    match scenario.actuators {
+    match &scenario.actuators {
         Some(f) => {
             let v = f(t);
             DVector::from_fn(nu, |i, _| v.get(i).copied().unwrap_or(0.0))
