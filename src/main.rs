@@ -12,11 +12,11 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 use glimit::export::{json_matrices, matlab_matrices};
-use glimit::modes::{Mode, modes};
+use glimit::modes::Mode;
 use glimit::simulate::Case;
 use glimit::spec::Spec;
 use glimit::{Matrices, Reference};
-use nalgebra::{DMatrix, SMatrix, Vector3};
+use nalgebra::{DMatrix, Vector3};
 
 #[derive(Parser)]
 #[command(
@@ -146,9 +146,7 @@ enum Task {
 
 /// `report`, `simulate` and `freq`.
 fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
-    let lines = |e: glimit::spec::SpecErrors| e.iter().map(|e| e.to_string()).collect::<Vec<_>>();
-    let spec = Spec::from_path(&args.spec).map_err(lines)?;
-    let config = spec.resolve_with(&args.set).map_err(lines)?;
+    let (spec, config) = load(&args.spec, &args.set)?;
     let file = args.spec.display().to_string();
     let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
     let stem = args
@@ -186,8 +184,7 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
             matlab_matrices(&a.matrices, &spec.name),
         )
         .map_err(|e| fail(&e))?;
-        let am = SMatrix::<f64, 12, 12>::from_iterator(a.matrices.a.iter().copied());
-        let modes = modes(&am).map_err(|e| fail(&e))?;
+        let modes = a.matrices.modes().map_err(|e| fail(&e))?;
         let _ = writeln!(out, "open-loop modes:");
         for (i, m) in modes.iter().enumerate() {
             let zeta = if m.rigid {
@@ -246,11 +243,18 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
     Ok(out)
 }
 
+/// Reads a spec and resolves its runtime parameters (`--set` over `[parameters]`), or the
+/// error lines.
+fn load(path: &Path, set: &[(String, f64)]) -> Result<(Spec, glimit::Config), Vec<String>> {
+    let lines = |e: glimit::spec::SpecErrors| e.iter().map(|e| e.to_string()).collect::<Vec<_>>();
+    let spec = Spec::from_path(path).map_err(lines)?;
+    let config = spec.resolve_with(set).map_err(lines)?;
+    Ok((spec, config))
+}
+
 /// The text `glimit model` prints, or its error lines.
 fn model(args: &ModelArgs) -> Result<String, Vec<String>> {
-    let lines = |e: glimit::spec::SpecErrors| e.iter().map(|e| e.to_string()).collect::<Vec<_>>();
-    let spec = Spec::from_path(&args.spec).map_err(lines)?;
-    let config = spec.resolve_with(&args.set).map_err(lines)?;
+    let (_, config) = load(&args.spec, &args.set)?;
     let file = args.spec.display().to_string();
     let mut reference = Reference::new(config).map_err(|e| vec![format!("{file}: {e}")])?;
     if let Some(theta) = args.theta {
@@ -267,8 +271,7 @@ fn model(args: &ModelArgs) -> Result<String, Vec<String>> {
     if args.matlab {
         return Ok(matlab_matrices(&matrices, &reference.config().name));
     }
-    let a = SMatrix::<f64, 12, 12>::from_iterator(matrices.a.iter().copied());
-    let modes = modes(&a).map_err(|e| vec![format!("{file}: {e}")])?;
+    let modes = matrices.modes().map_err(|e| vec![format!("{file}: {e}")])?;
     Ok(human(&file, &reference, &matrices, &modes))
 }
 
@@ -327,20 +330,15 @@ fn human(file: &str, r: &Reference, m: &Matrices, modes: &[Mode]) -> String {
         write_rows(&mut out, matrix);
     }
     for (key, pair) in m.named_factors() {
-        let _ = writeln!(
-            out,
-            "\nuncertainty.{key}.left ({}x{})",
-            pair.left.nrows(),
-            pair.left.ncols()
-        );
-        write_rows(&mut out, &pair.left);
-        let _ = writeln!(
-            out,
-            "\nuncertainty.{key}.right ({}x{})",
-            pair.right.nrows(),
-            pair.right.ncols()
-        );
-        write_rows(&mut out, &pair.right);
+        for (side, x) in [("left", &pair.left), ("right", &pair.right)] {
+            let _ = writeln!(
+                out,
+                "\nuncertainty.{key}.{side} ({}x{})",
+                x.nrows(),
+                x.ncols()
+            );
+            write_rows(&mut out, x);
+        }
     }
     let _ = writeln!(out, "\nopen-loop modes (eigenvalues of A_p):");
     let _ = writeln!(out, "  mode   f_n (Hz)    zeta       eigenvalues (1/s)");

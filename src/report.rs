@@ -116,33 +116,17 @@ fn plot_case(cmp: &Comparison, names: &[String], path: &Path) -> Result<(), Erro
             .draw()?;
         for (c, j) in range.enumerate() {
             let color = Palette99::pick(c).to_rgba();
-            let lin: Vec<(f64, f64)> = cmp
-                .linear
-                .time
-                .iter()
-                .zip(cmp.linear.sensors.column(j).iter())
-                .map(|(t, v)| (*t, v * scale))
-                .collect();
             chart
-                .draw_series(LineSeries::new(lin, color.stroke_width(2)))?
+                .draw_series(LineSeries::new(
+                    points(&cmp.linear, j, scale),
+                    color.stroke_width(2),
+                ))?
                 .label(format!("{} (linear)", names[j]))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                });
-            let tru: Vec<(f64, f64)> = cmp
-                .truth
-                .time
-                .iter()
-                .zip(cmp.truth.sensors.column(j).iter())
-                .map(|(t, v)| (*t, v * scale))
-                .collect();
-            chart.draw_series(LineSeries::new(tru, BLACK.mix(0.5).stroke_width(1)))?;
+                .legend(legend_mark(color.stroke_width(2)));
+            let grey = BLACK.mix(0.5).stroke_width(1);
+            chart.draw_series(LineSeries::new(points(&cmp.truth, j, scale), grey))?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
+        draw_legend(&mut chart)?;
     }
     root.present()?;
     Ok(())
@@ -156,6 +140,33 @@ pub struct Freq {
     /// Closed loop on the 20 % stiffer plant, controller designed on the nominal one.
     pub stiffer: Vec<Point>,
     pub eigen_re: Vec<f64>,
+}
+
+/// One sensor output of a trace, scaled, as plot points (t, value).
+fn points(trace: &glimit::simulate::Trace, output: usize, scale: f64) -> Vec<(f64, f64)> {
+    trace
+        .time
+        .iter()
+        .zip(trace.sensors.column(output).iter())
+        .map(|(t, v)| (*t, v * scale))
+        .collect()
+}
+
+/// The legend's sample line in a series' style.
+fn legend_mark(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style)
+}
+
+/// The legend box, as every plot of the report draws it.
+fn draw_legend<'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, SVGBackend<'a>, CT>,
+) -> Result<(), Error> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
 }
 
 /// The open- and closed-loop transmissibility, written as CSV and SVG.
@@ -241,14 +252,14 @@ fn plot_freq(open: &[Point], closed: &[Point], path: &Path, direct: bool) -> Res
             RED.stroke_width(2),
         ))?
         .label("open loop")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RED.stroke_width(2)));
+        .legend(legend_mark(RED.stroke_width(2)));
     chart
         .draw_series(LineSeries::new(
             closed.iter().map(|p| (p.hz, value(p))),
             BLUE.stroke_width(2),
         ))?
         .label("closed loop")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLUE.stroke_width(2)));
+        .legend(legend_mark(BLUE.stroke_width(2)));
     if !direct {
         let g = log_grid(1e-3, 1e2, 25);
         chart
@@ -257,13 +268,9 @@ fn plot_freq(open: &[Point], closed: &[Point], path: &Path, direct: bool) -> Res
                 BLACK.stroke_width(1),
             ))?
             .label("g-LIMIT goal (Calhoun & Hampton 2002)")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
+            .legend(legend_mark(BLACK.into()));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
+    draw_legend(&mut chart)?;
     root.present()?;
     Ok(())
 }

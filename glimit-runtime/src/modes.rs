@@ -88,6 +88,18 @@ pub fn modes(a: &SMatrix<f64, 12, 12>) -> Result<Vec<Mode>, ModesError> {
     Ok(out)
 }
 
+impl crate::matrices::Matrices {
+    /// The six open-loop modes of A_p ([`modes`]).
+    pub fn modes(&self) -> Result<Vec<Mode>, ModesError> {
+        if self.a.shape() != (12, 12) {
+            return Err(ModesError::NonFinite);
+        }
+        modes(&SMatrix::<f64, 12, 12>::from_iterator(
+            self.a.iter().copied(),
+        ))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
