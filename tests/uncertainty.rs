@@ -54,22 +54,23 @@ fn check(config: &Config) -> Vec<(&'static str, f64)> {
         let (mut worst_k, mut worst_c) = (0.0f64, 0.0f64);
         for (r, s) in (0..3).flat_map(|r| (0..3).map(move |s| (r, s))) {
             let e = unit(r, s);
-            let dk = derivative(
-                |p| {
-                    let mut c = config.clone();
-                    c.umbilicals[i].stiffness += e * p;
-                    matrices(&c).a
-                },
-                1e-3,
-            );
-            let dc = derivative(
-                |p| {
-                    let mut c = config.clone();
-                    c.umbilicals[i].damping += e * p;
-                    matrices(&c).a
-                },
-                1e-3,
-            );
+            // dA_p / dp with `p e` added to the uncertain umbilical's K_u or C_u.
+            let da = |damping: bool| {
+                derivative(
+                    |p| {
+                        let mut c = config.clone();
+                        let u = &mut c.umbilicals[i];
+                        *(if damping {
+                            &mut u.damping
+                        } else {
+                            &mut u.stiffness
+                        }) += e * p;
+                        matrices(&c).a
+                    },
+                    1e-3,
+                )
+            };
+            let (dk, dc) = (da(false), da(true));
             let ek = DMatrix::from_column_slice(3, 3, e.as_slice());
             worst_k = worst_k.max(common::relative(&(&k.left * &ek * &k.right), &dk));
             worst_c = worst_c.max(common::relative(&(&c.left * &ek * &c.right), &dc));

@@ -14,25 +14,10 @@ use glimit::__private::nalgebra::{DMatrix, Matrix3, Vector3};
 use glimit::spec::Spec;
 use glimit::{Config, IsolatorModel, Reference, ReferenceModel, StateSpace};
 
-/// W1: the reference spec with 14 runtime parameters.
-#[derive(glimit::IsolatorModel, Clone, Copy, Debug)]
-#[isolator(spec = "specs/glimit-symbolic.toml")]
-pub struct W1 {
-    pub mass: f64,
-    pub ixx: f64,
-    pub iyy: f64,
-    pub izz: f64,
-    pub ixy: f64,
-    pub ixz: f64,
-    pub iyz: f64,
-    pub cm_x: f64,
-    pub cm_y: f64,
-    pub cm_z: f64,
-    pub k_scale_1: f64,
-    pub k_scale_2: f64,
-    pub c_scale_1: f64,
-    pub c_scale_2: f64,
-}
+/// W1: the reference spec with 14 runtime parameters (the model the tests use).
+#[path = "../../tests/common/symbolic.rs"]
+mod symbolic;
+pub use symbolic::GLimitSymbolic as W1;
 
 /// W2: the all-numeric reference spec.
 #[derive(glimit::IsolatorModel)]

@@ -120,19 +120,12 @@ fn operation_counts_by_output() {
     };
     let m = crate::build::build(&mut g, &spec, &scalar);
     let count = |ids: Vec<crate::graph::Id>| g.count(&g.reachable(ids));
+    let state_space: Vec<crate::graph::Id> = [&m.a, &m.b1, &m.b2, &m.c, &m.d1, &m.d2]
+        .iter()
+        .flat_map(|x| x.e.clone())
+        .collect();
     let rows = [
-        (
-            "state_space (A, B1, B2, C, D1, D2)",
-            [
-                m.a.e.clone(),
-                m.b1.e.clone(),
-                m.b2.e.clone(),
-                m.c.e.clone(),
-                m.d1.e.clone(),
-                m.d2.e.clone(),
-            ]
-            .concat(),
-        ),
+        ("state_space (A, B1, B2, C, D1, D2)", state_space.clone()),
         ("  A_p", m.a.e.clone()),
         ("  B_1p", m.b1.e.clone()),
         ("  B_2p", m.b2.e.clone()),
@@ -178,16 +171,6 @@ fn operation_counts_by_output() {
     }
     // C and D repeat A and B: sharing makes them free.
     let ab = count([m.a.e.clone(), m.b1.e.clone(), m.b2.e.clone()].concat());
-    let all = count(
-        [
-            m.a.e.clone(),
-            m.b1.e.clone(),
-            m.b2.e.clone(),
-            m.c.e.clone(),
-            m.d1.e.clone(),
-            m.d2.e.clone(),
-        ]
-        .concat(),
-    );
+    let all = count(state_space);
     assert_eq!(ab, all);
 }

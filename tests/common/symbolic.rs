@@ -1,4 +1,5 @@
-//! The 14-symbol reference model (`specs/glimit-symbolic.toml`), shared by the tests.
+//! The 14-symbol reference model (`specs/glimit-symbolic.toml`), shared by the tests and the
+//! benchmarks (W1).
 
 /// The benchmark workload W1: mass, inertia, cm and per-umbilical scales at run time.
 #[derive(glimit::IsolatorModel, Clone, Copy, Debug)]
