@@ -30,6 +30,9 @@ fn check_agreement() {
     );
 }
 
+// Every plant is built in a local and `black_box`ed by reference, as the counted-instruction
+// harness and `examples/time_w1.rs` do: returning it from the closure would add a copy of
+// its 4.6 KB to every evaluator's time.
 fn w1(c: &mut Criterion) {
     check_agreement();
     let mut group = c.benchmark_group("W1 symbolic");
@@ -37,7 +40,8 @@ fn w1(c: &mut Criterion) {
     group.bench_function("generated state_space", |b| {
         b.iter(|| {
             i = i.wrapping_add(1);
-            black_box(black_box(w1_params(i)).state_space())
+            let ss = black_box(w1_params(i)).state_space();
+            black_box(&ss);
         })
     });
     let mut ss = w1_params(0).state_space();
@@ -52,7 +56,8 @@ fn w1(c: &mut Criterion) {
     group.bench_function("reference (fixed-size nalgebra)", |b| {
         b.iter(|| {
             i = i.wrapping_add(1);
-            black_box(reference.state_space(&black_box(w1_params(i))))
+            let ss = reference.state_space(&black_box(w1_params(i)));
+            black_box(&ss);
         })
     });
     let tm = dynamic::Tm::new();
@@ -74,14 +79,23 @@ fn w1(c: &mut Criterion) {
 fn w2(c: &mut Criterion) {
     let mut group = c.benchmark_group("W2 numeric");
     group.bench_function("generated state_space", |b| {
-        b.iter(|| black_box(black_box(&W2).state_space()))
+        b.iter(|| {
+            let ss = black_box(&W2).state_space();
+            black_box(&ss);
+        })
     });
     group.bench_function("copy of the plant (baseline)", |b| {
-        b.iter(|| black_box(*black_box(&W2_PLANT)))
+        b.iter(|| {
+            let ss = *black_box(&W2_PLANT);
+            black_box(&ss);
+        })
     });
     let reference = reference_w2();
     group.bench_function("reference (fixed-size nalgebra)", |b| {
-        b.iter(|| black_box(black_box(&reference).state_space()))
+        b.iter(|| {
+            let ss = black_box(&reference).state_space();
+            black_box(&ss);
+        })
     });
     let tm = dynamic::Tm::new();
     group.bench_function("dynamic nalgebra transcription", |b| {

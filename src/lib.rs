@@ -61,6 +61,7 @@ pub use glimit_runtime::*;
 #[doc(hidden)]
 pub mod __private {
     pub use core;
+    pub use glimit_runtime::fused::{fma, fmaf};
     pub use glimit_runtime::rows::from_columns;
     pub use glimit_runtime::trig::{cos_deg, cos_rad, sin_deg, sin_rad};
     pub use glimit_runtime::validate;

@@ -5,7 +5,10 @@
 //! single-use nodes inlined into their parent, and one assignment per structurally non-zero
 //! entry that depends on runtime parameters written into nalgebra's column-major storage
 //! (`m.data.0[j][i]` is row i, column j) of a matrix that starts as a `const` template of the
-//! constant entries.
+//! constant entries (or, for the plant, as zeros and its non-zero constants: see
+//! `expand`). A product added to something exactly once is printed as `fma(x, y, z)`
+//! (`glimit_runtime::fused`: one instruction where the target has FMA, otherwise the same
+//! arithmetic as `x * y + z`).
 //! Temporaries are numbered `t0, t1, ...` in emission order, so output is deterministic.
 
 use std::fmt::Write as _;
@@ -40,6 +43,8 @@ pub struct Printer<'a> {
     pub fields: &'a [String],
     /// The scalar type.
     pub scalar: ScalarType,
+    /// Whether a product added to something once is printed as `fma(x, y, z)`.
+    pub fuse: bool,
 }
 
 const ADD: u8 = 1;
@@ -92,7 +97,6 @@ impl Printer<'_> {
     pub fn templates(&self, outputs: &[(&str, &Mat)]) -> String {
         let g = self.g;
         let t = self.scalar.name();
-        let zero = self.literal(0.0).0;
         let mut out = String::new();
         for (name, m) in outputs {
             let constant: Vec<(usize, usize, f64)> = (0..m.rows)
@@ -103,10 +107,7 @@ impl Printer<'_> {
                 "::glimit::__private::nalgebra::SMatrix<{t}, {}, {}>",
                 m.rows, m.cols
             );
-            let zeros = format!(
-                "::glimit::__private::from_columns([[{zero}; {}]; {}])",
-                m.rows, m.cols
-            );
+            let zeros = self.zeros(m);
             let upper = name.to_uppercase();
             if constant.is_empty() {
                 let _ = writeln!(out, "const {upper}: {ty} = {zeros};");
@@ -117,6 +118,32 @@ impl Printer<'_> {
                 let _ = writeln!(out, "m.data.0[{j}][{i}] = {};", self.literal(x).0);
             }
             let _ = writeln!(out, "m\n}};");
+        }
+        out
+    }
+
+    /// A matrix of zeros of `m`'s size, as an expression.
+    pub fn zeros(&self, m: &Mat) -> String {
+        format!(
+            "::glimit::__private::from_columns([[{}; {}]; {}])",
+            self.literal(0.0).0,
+            m.rows,
+            m.cols
+        )
+    }
+
+    /// The non-zero constant entries of the outputs, assigned into the matrices `name`
+    /// (which start as zeros), in storage order.
+    pub fn constants(&self, outputs: &[(&str, &Mat)]) -> String {
+        let mut out = String::new();
+        for (name, m) in outputs {
+            for j in 0..m.cols {
+                for i in 0..m.rows {
+                    if let Some(x) = self.g.value(m.at(i, j)).filter(|x| *x != 0.0) {
+                        let _ = writeln!(out, "{name}.data.0[{j}][{i}] = {};", self.literal(x).0);
+                    }
+                }
+            }
         }
         out
     }
@@ -221,8 +248,13 @@ impl Body<'_, '_> {
                 };
                 (text, UNARY)
             }
-            Node::Add(a, b) => (self.binary(a, "+", b, ADD), ADD),
-            Node::Sub(a, b) => (self.binary(a, "-", b, ADD), ADD),
+            Node::Add(a, b) | Node::Sub(a, b) => {
+                let sub = matches!(p.g.node(id), Node::Sub(..));
+                if let Some(call) = self.fused(a, b, sub) {
+                    return (call, ATOM);
+                }
+                (self.binary(a, if sub { "-" } else { "+" }, b, ADD), ADD)
+            }
             Node::Mul(a, b) => (self.binary(a, "*", b, MUL), MUL),
             Node::Div(a, b) => (self.binary(a, "/", b, MUL), MUL),
             Node::Trig(f, a) => {
@@ -235,6 +267,51 @@ impl Body<'_, '_> {
                 };
                 (call, ATOM)
             }
+        }
+    }
+
+    /// `a + b` or `a - b` as `fma(x, y, z)` when one operand is a product `x * y` that is
+    /// used only here (the right one preferred: sums accumulate to the left): `a + x y` is
+    /// `fma(x, y, a)`, `a - x y` is `fma(-x, y, a)`, `x y - b` is `fma(x, y, -b)`. Unfused,
+    /// each is the same IEEE arithmetic as the expression it replaces (negation is exact and
+    /// addition commutes), so only a target with hardware FMA sees a difference (see
+    /// `glimit_runtime::fused`).
+    fn fused(&self, a: Id, b: Id, sub: bool) -> Option<String> {
+        if !self.p.fuse {
+            return None;
+        }
+        let product = |id: Id| match self.p.g.node(id) {
+            Node::Mul(x, y) if self.names[id.0 as usize].is_none() => Some((x, y)),
+            _ => None,
+        };
+        let (x, y, z) = match (product(b), product(a)) {
+            (Some((x, y)), _) if sub => (self.negated(x), self.expr(y).0, self.expr(a).0),
+            (Some((x, y)), _) => (self.expr(x).0, self.expr(y).0, self.expr(a).0),
+            (None, Some((x, y))) if sub => (self.expr(x).0, self.expr(y).0, self.negated(b)),
+            (None, Some((x, y))) => (self.expr(x).0, self.expr(y).0, self.expr(b).0),
+            (None, None) => return None,
+        };
+        let f = match self.p.scalar {
+            ScalarType::F64 => "fma",
+            ScalarType::F32 => "fmaf",
+        };
+        Some(format!("{f}({x}, {y}, {z})"))
+    }
+
+    /// The text of `-id`: a literal takes the sign, a negation drops it.
+    fn negated(&self, id: Id) -> String {
+        if self.names[id.0 as usize].is_none() {
+            match self.p.g.node(id) {
+                Node::Const(bits) => return self.p.literal(-f64::from_bits(bits)).0,
+                Node::Neg(a) => return self.expr(a).0,
+                _ => {}
+            }
+        }
+        let (e, prec) = self.expr(id);
+        if prec >= UNARY && !e.starts_with('-') {
+            format!("-{e}")
+        } else {
+            format!("-({e})")
         }
     }
 
@@ -262,6 +339,7 @@ mod tests {
             g,
             fields,
             scalar: ScalarType::F64,
+            fuse: false,
         }
     }
 
@@ -285,6 +363,50 @@ mod tests {
              ::glimit::__private::from_columns([[0.0; 1]; 3]);\nlet mut m = M;\n\
              let t0 = self.x * self.y;\nlet t1 = self.z + t0;\n\
              m.data.0[0][0] = t1;\nm.data.0[1][0] = t0 - t1;\n"
+        );
+    }
+
+    #[test]
+    fn products_added_once_become_fma() {
+        let mut g = Graph::new();
+        let (x, y, z) = (g.param(0), g.param(1), g.param(2));
+        let xy = g.mul(x, y);
+        let e0 = g.add(z, xy);
+        let k = g.constant(-2.0);
+        let kx = g.mul(k, x);
+        let e1 = g.sub(z, kx); // folded to z + 2 x
+        let xx = g.mul(x, x);
+        let e4 = g.sub(z, xx);
+        let yz = g.mul(y, z);
+        let e2 = g.sub(yz, x);
+        let xz = g.mul(x, z);
+        let shared = g.add(xz, y);
+        let e3 = g.mul(shared, xz); // xz is used twice: it gets a `let`, not an fma
+        let fields = vec!["x".to_string(), "y".to_string(), "z".to_string()];
+        let m = Mat {
+            rows: 1,
+            cols: 5,
+            e: vec![e0, e1, e2, e3, e4],
+        };
+        let mut p = printer(&g, &fields);
+        p.fuse = true;
+        let code = p.body(&[("m", &m)]);
+        for line in [
+            "m.data.0[0][0] = fma(self.x, self.y, self.z);",
+            "m.data.0[1][0] = fma(self.x, 2.0, self.z);",
+            "m.data.0[2][0] = fma(self.y, self.z, -self.x);",
+            "let t0 = self.x * self.z;",
+            "m.data.0[3][0] = t0 * (self.y + t0);",
+            "m.data.0[4][0] = fma(-self.x, self.x, self.z);",
+        ] {
+            assert!(code.contains(line), "{line} in\n{code}");
+        }
+        // Unfused, the same nodes print as the plain expressions.
+        let code = printer(&g, &fields).body(&[("m", &m)]);
+        assert!(!code.contains("fma"), "{code}");
+        assert!(
+            code.contains("m.data.0[4][0] = self.z - self.x * self.x;"),
+            "{code}"
         );
     }
 

@@ -239,8 +239,8 @@ fn scalar_type(
     scalar
 }
 
-/// The `StateSpace` struct literal, each field the local `name(field)` (the output itself, or
-/// its `const` template).
+/// The `StateSpace` struct literal, each field the expression `name(field)` (the output
+/// itself, its `const` template, or zeros).
 fn state_space_literal(name: impl Fn(&str) -> String) -> String {
     let fields: Vec<String> = ["a", "b1", "b2", "c", "d1", "d2"]
         .iter()
@@ -261,6 +261,14 @@ fn state_space_outputs(m: &Model) -> Vec<(&'static str, &Mat)> {
         ("d1", &m.d1),
         ("d2", &m.d2),
     ]
+}
+
+/// The outputs of eq. (76) as the fields of a plant `ss` (`ss.a`, ...).
+fn plant_fields(m: &Model) -> Vec<(String, &Mat)> {
+    state_space_outputs(m)
+        .into_iter()
+        .map(|(k, m)| (format!("ss.{k}"), m))
+        .collect()
 }
 
 /// One generated inherent method.
@@ -413,9 +421,15 @@ fn emit(
         },
     ];
 
-    let printer = Printer { g, fields, scalar };
+    let printer = Printer {
+        g,
+        fields,
+        scalar,
+        fuse: true,
+    };
     let mut out = String::new();
     out.push_str("const _: () = {\n");
+    out.push_str("#[allow(unused_imports)] use ::glimit::__private::{fma, fmaf};\n");
     if let Some(path) = include {
         out.push_str(&format!(
             "#[doc = \" The spec, so that cargo rebuilds when it changes.\"] const _: &[u8] = ::glimit::__private::core::include_bytes!({path:?});\n"
@@ -432,16 +446,27 @@ fn emit(
     ));
     for m in &methods {
         let outputs: Vec<(&str, &Mat)> = m.outputs.iter().map(|(k, v)| (*k, v)).collect();
-        let body = if m.name == "state_space" {
-            let literal = state_space_literal(str::to_uppercase);
-            // The constant entries from templates (one copy), the rest from the in-place update.
-            let update = if printer.has_computed(&outputs) {
-                "let mut ss = SS;\nSelf::update_state_space(self, &mut ss);\n"
-            } else {
-                "let ss = SS;\n"
-            };
+        let body = if m.name == "state_space" && printer.has_computed(&outputs) {
+            // Built where it is returned: zeros, the non-zero constants, then the entries
+            // of the in-place update, written out here rather than called (a plant copied
+            // from a `const` template, or one returned from a call, costs a copy of its
+            // 4.6 KB more; see BENCHMARKS.md).
+            let fields = plant_fields(model);
+            let ss: Vec<(&str, &Mat)> = fields.iter().map(|(k, m)| (k.as_str(), *m)).collect();
+            let zeros = state_space_literal(|k| {
+                let m = outputs.iter().find(|(name, _)| *name == k).map(|(_, m)| *m);
+                m.map(|m| printer.zeros(m)).unwrap_or_default()
+            });
             format!(
-                "{}const SS: {} = {literal};\n{update}",
+                "let mut ss = {zeros};\n{}{}",
+                printer.constants(&ss),
+                printer.update(&ss)
+            )
+        } else if m.name == "state_space" {
+            // Nothing depends on runtime parameters: the plant is one `const`.
+            let literal = state_space_literal(str::to_uppercase);
+            format!(
+                "{}const SS: {} = {literal};\nlet ss = SS;\n",
                 printer.templates(&outputs),
                 m.ret
             )
@@ -462,11 +487,8 @@ fn emit(
         ));
     }
     {
-        let outputs: Vec<(String, &Mat)> = state_space_outputs(model)
-            .into_iter()
-            .map(|(k, m)| (format!("ss.{k}"), m))
-            .collect();
-        let outputs: Vec<(&str, &Mat)> = outputs.iter().map(|(k, m)| (k.as_str(), *m)).collect();
+        let fields = plant_fields(model);
+        let outputs: Vec<(&str, &Mat)> = fields.iter().map(|(k, m)| (k.as_str(), *m)).collect();
         let body = printer.update(&outputs);
         let body = if body.is_empty() {
             "let _ = (self, ss);\n".to_string()

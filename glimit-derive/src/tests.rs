@@ -61,8 +61,18 @@ fn state_space_operation_counts() {
     )
     .unwrap_or_else(|f| panic!("{}", f.error));
     let (ops, plain) = generated.state_space_ops;
-    println!("generated state_space(): {ops:?}\nplain evaluation of the same algebra: {plain:?}");
-    insta::assert_debug_snapshot!((ops, plain));
+    // Products added once, printed as `fma(x, y, z)`: one instruction each where the target
+    // has FMA (each is still one mul and one add above).
+    let code = generated.code.to_string();
+    let update = &code[code.find("fn update_state_space").unwrap()..];
+    let update = &update[..update[1..].find(" fn ").map_or(update.len(), |i| i + 1)];
+    let fused = update.matches("fma (").count();
+    println!(
+        "generated state_space(): {ops:?}, {fused} of the mul+add pairs fused\n\
+         plain evaluation of the same algebra: {plain:?}"
+    );
+    insta::assert_debug_snapshot!((ops, fused, plain));
+    assert!(fused > 0 && fused <= ops.adds.min(ops.muls), "{fused}");
     // Folding and sharing must pay, and W1 stays within issue 4's budget of 700 operations.
     assert!(
         ops.muls * 2 < plain.muls && ops.adds * 2 < plain.adds,

@@ -38,7 +38,8 @@
 //! - `spec`: the TOML spec reader.
 //!
 //! Without features the crate is `no_std` and allocation-free: the trait, the matrix types,
-//! the building blocks of [`skew`] and the trigonometry of [`trig`].
+//! the building blocks of [`skew`], the trigonometry of [`trig`] and the multiply-add of
+//! [`fused`] (fused only with `std`).
 
 #![no_std]
 #![warn(missing_docs)]
@@ -50,6 +51,7 @@ extern crate std;
 
 pub mod discrete;
 pub mod error;
+pub mod fused;
 pub mod model;
 pub mod rows;
 pub mod skew;
