@@ -5,7 +5,10 @@ evaluator and its ratio to the reference evaluator of the same workload, same ru
 import json
 import pathlib
 
-root = pathlib.Path(__file__).resolve().parent.parent / "target" / "criterion"
+import os
+
+# CARGO_TARGET_DIR as cargo bench used it (for example target/native for a native build).
+root = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or pathlib.Path(__file__).resolve().parent.parent / "target") / "criterion"
 for group in ["W1 symbolic", "W2 numeric"]:
     gdir = root / group
     if not gdir.exists():

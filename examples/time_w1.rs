@@ -1,6 +1,7 @@
 //! Times W1 with the method of `bench/casadi/harness.c`, so that the two alternate in one
 //! run (`bench/casadi/run.sh`): parameters varied as `workloads::w1_params`, each
-//! evaluator timed as the minimum over R repetitions of (elapsed / N), in ns.
+//! evaluator timed as the minimum over R repetitions of (elapsed / N), in ns. Then W2's
+//! constant plant against a copy of it, the same way.
 //!
 //! Placement matters on this kind of machine: a plant is 4.6 KB, more than a 4 KiB page, so
 //! some of its stores always share their low 12 address bits with the loads around them
@@ -99,4 +100,14 @@ fn main() {
         slow / fresh,
         slow / update
     );
+    // W2: the constant plant against a plain copy of it, placed the same way.
+    let w2 = time("glimit W2 state_space", n, reps, |_| {
+        let ss = black_box(&W2).state_space();
+        black_box(&ss);
+    });
+    let copy = time("copy of the W2 plant", n, reps, |_| {
+        let ss = *black_box(&W2_PLANT);
+        black_box(&ss);
+    });
+    println!("W2 / copy: {:.2}", w2 / copy);
 }

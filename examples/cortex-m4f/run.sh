@@ -19,7 +19,7 @@ timeout 300 qemu-system-arm -cpu cortex-m4 -machine mps2-an386 -nographic \
     -semihosting-config enable=on,target=native -kernel "$elf" | tee "$out" | grep -E "^(stack|done)"
 grep -q '^done$' "$out"
 cargo run -q -p glimit-firmware-host --release -- "$out" | tail -1
-# Code size of the generated evaluation (the state_space() body is the in-place update).
-nm --size-sort -S -C "$elf" | grep -E "update_state_space|sensor_output" | while read -r _ size _ name; do
+# Code size of the generated evaluation functions the firmware links.
+nm --size-sort -S -C "$elf" | grep -E "state_space|sensor_output" | while read -r _ size _ name; do
     printf 'code size %6d bytes  %s\n' "$((16#$size))" "$name"
 done
