@@ -1,9 +1,10 @@
 //! Straight-line Rust for a set of symbolic matrices: the schedule and the printer.
 //!
 //! Per generated method: the nodes its outputs reach (dead nodes dropped), one `let` per
-//! node used more than once, in id order (a valid topological order, see [`crate::graph`]),
-//! single-use nodes inlined into their parent, and one assignment per structurally non-zero
-//! entry that depends on runtime parameters written into nalgebra's column-major storage
+//! node used more than once, emitted just before the first output entry that needs it
+//! (entries go in storage order, a column at a time), single-use nodes inlined into their
+//! parent, and one assignment per structurally non-zero entry that depends on runtime
+//! parameters written into nalgebra's column-major storage
 //! (`m.data.0[j][i]` is row i, column j) of a matrix that starts as a `const` template of the
 //! constant entries (or, for the plant, as zeros and its non-zero constants: see
 //! `expand`). A product added to something exactly once is printed as `fma(x, y, z)`
@@ -56,6 +57,7 @@ const ATOM: u8 = 4;
 struct Body<'p, 'a> {
     p: &'p Printer<'a>,
     names: Vec<Option<String>>,
+    next: usize,
     out: String,
 }
 
@@ -175,6 +177,7 @@ impl Printer<'_> {
         let mut body = Body {
             p: self,
             names: vec![None; g.len()],
+            next: 0,
             out: String::new(),
         };
         let entries = |m: &Mat, keep: &dyn Fn(&Id) -> bool| -> Vec<(usize, usize, Id)> {
@@ -196,29 +199,51 @@ impl Printer<'_> {
                 let _ = writeln!(body.out, "let {mutable}{name} = {};", name.to_uppercase());
             }
         }
-        // Stores are placed right after the node they store is defined, so that values are
-        // written out as soon as they exist (short live ranges, few register spills).
-        let mut stores: Vec<Vec<(&str, usize, usize)>> = vec![Vec::new(); g.len()];
-        for (name, m) in outputs {
+        // Output entries are written in storage order, a column at a time, each value's
+        // `let`s emitted just before it is first needed (short live ranges, few spills),
+        // and a value that appears in several outputs (C's lower rows are A's, D's are B's)
+        // stored to all of them together, each output's column in order. Stores to
+        // consecutive addresses are what the store buffer commits fastest.
+        let mut locations: Vec<Vec<(usize, usize, usize)>> = vec![Vec::new(); g.len()];
+        for (k, (_, m)) in outputs.iter().enumerate() {
             for (i, j, id) in entries(m, &computed) {
-                stores[id.0 as usize].push((name, i, j));
+                locations[id.0 as usize].push((k, j, i));
             }
         }
-        let mut next = 0;
-        for i in 0..g.len() {
-            let node = g.node(Id(i as u32));
-            let leaf = matches!(node, Node::Const(_) | Node::Param(_));
-            if mask[i] && !leaf && uses[i] >= 2 {
-                let (expr, _) = body.expr(Id(i as u32));
-                let name = format!("t{next}");
-                next += 1;
-                let _ = writeln!(body.out, "let {name} = {expr};");
-                body.names[i] = Some(name);
-            }
-            for (name, row, col) in &stores[i] {
-                // nalgebra's column-major storage: `.data.0[j][i]` is row i, column j.
-                let (expr, _) = body.expr(Id(i as u32));
-                let _ = writeln!(body.out, "{name}.data.0[{col}][{row}] = {expr};");
+        let mut stored: Vec<Vec<bool>> = outputs
+            .iter()
+            .map(|(_, m)| vec![false; m.rows * m.cols])
+            .collect();
+        let mut done = vec![false; g.len()];
+        for (k, (_, m)) in outputs.iter().enumerate() {
+            for j in 0..m.cols {
+                let column: Vec<Id> = (0..m.rows)
+                    .filter(|i| !stored[k][j * m.rows + i])
+                    .map(|i| m.at(i, j))
+                    .filter(computed)
+                    .collect();
+                for id in &column {
+                    body.define(*id, &uses, &mut done);
+                }
+                let mut targets: Vec<(usize, usize, usize, Id)> = column
+                    .iter()
+                    .flat_map(|id| {
+                        locations[id.0 as usize]
+                            .iter()
+                            .map(move |&(o, c, r)| (o, c, r, *id))
+                    })
+                    .collect();
+                targets.sort_unstable();
+                targets.dedup();
+                for (o, c, r, id) in targets {
+                    let (name, target) = outputs[o];
+                    if std::mem::replace(&mut stored[o][c * target.rows + r], true) {
+                        continue;
+                    }
+                    // nalgebra's column-major storage: `.data.0[j][i]` is row i, column j.
+                    let (expr, _) = body.expr(id);
+                    let _ = writeln!(body.out, "{name}.data.0[{c}][{r}] = {expr};");
+                }
             }
         }
         body.out
@@ -226,6 +251,36 @@ impl Printer<'_> {
 }
 
 impl Body<'_, '_> {
+    /// Emits the `let`s that `id` needs, children first, and its own if it is used more
+    /// than once (a single-use node is inlined where it is used). `done` marks the nodes
+    /// visited; temporaries are numbered in emission order.
+    fn define(&mut self, id: Id, uses: &[usize], done: &mut [bool]) {
+        let g = self.p.g;
+        let mut stack = vec![(id, false)];
+        while let Some((n, children_done)) = stack.pop() {
+            let k = n.0 as usize;
+            if done[k] {
+                continue;
+            }
+            let node = g.node(n);
+            if !children_done {
+                stack.push((n, true));
+                let children: Vec<Id> = node.children().collect();
+                stack.extend(children.into_iter().rev().map(|c| (c, false)));
+                continue;
+            }
+            done[k] = true;
+            let leaf = matches!(node, Node::Const(_) | Node::Param(_));
+            if !leaf && uses[k] >= 2 {
+                let (expr, _) = self.expr(n);
+                let name = format!("t{}", self.next);
+                self.next += 1;
+                let _ = writeln!(self.out, "let {name} = {expr};");
+                self.names[k] = Some(name);
+            }
+        }
+    }
+
     /// The expression of a node and its precedence.
     fn expr(&self, id: Id) -> (String, u8) {
         if let Some(name) = &self.names[id.0 as usize] {
