@@ -262,6 +262,23 @@ fn update_state_space_matches_state_space() {
     assert_eq!(g, GLimit::STATE_SPACE);
 }
 
+/// `fma` is fused exactly when the build targets hardware FMA (the facade links `std`), and
+/// compile-time evaluation agrees with run-time evaluation to the bit either way (`const`
+/// evaluation of `f64::mul_add` rounds once, as the instruction does).
+#[test]
+fn compile_time_and_run_time_evaluation_agree_fused_or_not() {
+    assert_eq!(glimit::fused::FUSED, cfg!(target_feature = "fma"));
+    const AT_COMPILE_TIME: glimit::StateSpace<f64, 6, 12> = GLimitSymbolic::REFERENCE.state_space();
+    let m = std::hint::black_box(GLimitSymbolic::REFERENCE);
+    assert_eq!(m.state_space(), AT_COMPILE_TIME);
+    // 0.1 * 10 - 1 is 2^-54 with one rounding and 0 with two.
+    let x = std::hint::black_box(0.1);
+    assert_eq!(
+        glimit::fused::fma(x, 10.0, -1.0) != 0.0,
+        glimit::fused::FUSED
+    );
+}
+
 /// Azimuths can be runtime parameters (degrees or radians): the generated code then calls
 /// the same `libm`-based trigonometry as the runtime, and the methods are not `const`.
 #[derive(glimit::IsolatorModel)]
