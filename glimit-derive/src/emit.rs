@@ -153,8 +153,8 @@ impl Printer<'_> {
     fn schedule(&self, outputs: &[(&str, &Mat)], update: bool) -> String {
         let g = self.g;
         // Only entries that depend on runtime parameters are computed here; the constant
-        // ones come from a `const` template (fresh evaluation) or are already in place
-        // (update).
+        // ones come from a `const` template (`body`), from zeros and `constants` (the fresh
+        // plant, see `expand`), or are already in place (`update_state_space`).
         let computed = |id: &Id| g.value(*id).is_none();
         let roots = outputs
             .iter()
@@ -418,6 +418,38 @@ mod tests {
              ::glimit::__private::from_columns([[0.0; 1]; 3]);\nlet mut m = M;\n\
              let t0 = self.x * self.y;\nlet t1 = self.z + t0;\n\
              m.data.0[0][0] = t1;\nm.data.0[1][0] = t0 - t1;\n"
+        );
+    }
+
+    #[test]
+    fn entries_go_in_storage_order_and_shared_values_together() {
+        let mut g = Graph::new();
+        let (x, y, z) = (g.param(0), g.param(1), g.param(2));
+        let xy = g.add(x, y);
+        let yz = g.mul(y, z);
+        let late = g.sub(x, z); // created first among the outputs below, needed last
+        let a0 = g.mul(xy, z);
+        let a1 = g.add(yz, x);
+        let fields = vec!["x".to_string(), "y".to_string(), "z".to_string()];
+        // m = [[a0, late], [a1, 0]]; n's first column repeats m's.
+        let m = Mat {
+            rows: 2,
+            cols: 2,
+            e: vec![a0, late, a1, g.constant(0.0)],
+        };
+        let n = Mat {
+            rows: 2,
+            cols: 1,
+            e: vec![a0, a1],
+        };
+        let code = printer(&g, &fields).update(&[("m", &m), ("n", &n)]);
+        assert_eq!(
+            code,
+            "let t0 = self.z * (self.x + self.y);\n\
+             let t1 = self.x + self.y * self.z;\n\
+             m.data.0[0][0] = t0;\nm.data.0[0][1] = t1;\n\
+             n.data.0[0][0] = t0;\nn.data.0[0][1] = t1;\n\
+             m.data.0[1][0] = self.x - self.z;\n"
         );
     }
 
