@@ -86,40 +86,28 @@ impl Printer<'_> {
         self.schedule(outputs, true)
     }
 
-    /// Whether some entry of the outputs depends on runtime parameters.
-    pub fn has_computed(&self, outputs: &[(&str, &Mat)]) -> bool {
-        outputs
-            .iter()
-            .any(|(_, m)| m.e.iter().any(|id| self.g.value(*id).is_none()))
-    }
-
     /// One `const` item per output, named as the output in upper case: the matrix with its
     /// constant entries (zeros elsewhere), so that only what depends on runtime parameters
     /// is computed at run time.
     pub fn templates(&self, outputs: &[(&str, &Mat)]) -> String {
-        let g = self.g;
         let t = self.scalar.name();
         let mut out = String::new();
         for (name, m) in outputs {
-            let constant: Vec<(usize, usize, f64)> = (0..m.rows)
-                .flat_map(|i| (0..m.cols).map(move |j| (i, j)))
-                .filter_map(|(i, j)| g.value(m.at(i, j)).filter(|x| *x != 0.0).map(|x| (i, j, x)))
-                .collect();
             let ty = format!(
                 "::glimit::__private::nalgebra::SMatrix<{t}, {}, {}>",
                 m.rows, m.cols
             );
             let zeros = self.zeros(m);
             let upper = name.to_uppercase();
-            if constant.is_empty() {
+            let constants = self.constants(&[("m", m)]);
+            if constants.is_empty() {
                 let _ = writeln!(out, "const {upper}: {ty} = {zeros};");
-                continue;
+            } else {
+                let _ = writeln!(
+                    out,
+                    "const {upper}: {ty} = {{\nlet mut m = {zeros};\n{constants}m\n}};"
+                );
             }
-            let _ = writeln!(out, "const {upper}: {ty} = {{\nlet mut m = {zeros};");
-            for (i, j, x) in constant {
-                let _ = writeln!(out, "m.data.0[{j}][{i}] = {};", self.literal(x).0);
-            }
-            let _ = writeln!(out, "m\n}};");
         }
         out
     }
@@ -253,31 +241,23 @@ impl Printer<'_> {
 impl Body<'_, '_> {
     /// Emits the `let`s that `id` needs, children first, and its own if it is used more
     /// than once (a single-use node is inlined where it is used). `done` marks the nodes
-    /// visited; temporaries are numbered in emission order.
+    /// visited; temporaries are numbered in emission order. The recursion is as deep as the
+    /// expression.
     fn define(&mut self, id: Id, uses: &[usize], done: &mut [bool]) {
-        let g = self.p.g;
-        let mut stack = vec![(id, false)];
-        while let Some((n, children_done)) = stack.pop() {
-            let k = n.0 as usize;
-            if done[k] {
-                continue;
-            }
-            let node = g.node(n);
-            if !children_done {
-                stack.push((n, true));
-                let children: Vec<Id> = node.children().collect();
-                stack.extend(children.into_iter().rev().map(|c| (c, false)));
-                continue;
-            }
-            done[k] = true;
-            let leaf = matches!(node, Node::Const(_) | Node::Param(_));
-            if !leaf && uses[k] >= 2 {
-                let (expr, _) = self.expr(n);
-                let name = format!("t{}", self.next);
-                self.next += 1;
-                let _ = writeln!(self.out, "let {name} = {expr};");
-                self.names[k] = Some(name);
-            }
+        let k = id.0 as usize;
+        if std::mem::replace(&mut done[k], true) {
+            return;
+        }
+        let node = self.p.g.node(id);
+        for c in node.children() {
+            self.define(c, uses, done);
+        }
+        if !matches!(node, Node::Const(_) | Node::Param(_)) && uses[k] >= 2 {
+            let (expr, _) = self.expr(id);
+            let name = format!("t{}", self.next);
+            self.next += 1;
+            let _ = writeln!(self.out, "let {name} = {expr};");
+            self.names[k] = Some(name);
         }
     }
 
@@ -303,13 +283,8 @@ impl Body<'_, '_> {
                 };
                 (text, UNARY)
             }
-            Node::Add(a, b) | Node::Sub(a, b) => {
-                let sub = matches!(p.g.node(id), Node::Sub(..));
-                if let Some(call) = self.fused(a, b, sub) {
-                    return (call, ATOM);
-                }
-                (self.binary(a, if sub { "-" } else { "+" }, b, ADD), ADD)
-            }
+            Node::Add(a, b) => self.sum(a, b, false),
+            Node::Sub(a, b) => self.sum(a, b, true),
             Node::Mul(a, b) => (self.binary(a, "*", b, MUL), MUL),
             Node::Div(a, b) => (self.binary(a, "/", b, MUL), MUL),
             Node::Trig(f, a) => {
@@ -322,6 +297,14 @@ impl Body<'_, '_> {
                 };
                 (call, ATOM)
             }
+        }
+    }
+
+    /// `a + b` or (`sub`) `a - b`, fused where it can be (see [`Self::fused`]).
+    fn sum(&self, a: Id, b: Id, sub: bool) -> (String, u8) {
+        match self.fused(a, b, sub) {
+            Some(call) => (call, ATOM),
+            None => (self.binary(a, if sub { "-" } else { "+" }, b, ADD), ADD),
         }
     }
 

@@ -239,12 +239,12 @@ fn scalar_type(
     scalar
 }
 
-/// The `StateSpace` struct literal, each field the expression `name(field)` (the output
-/// itself, its `const` template, or zeros).
-fn state_space_literal(name: impl Fn(&str) -> String) -> String {
-    let fields: Vec<String> = ["a", "b1", "b2", "c", "d1", "d2"]
-        .iter()
-        .map(|k| format!("{k}: {}", name(k)))
+/// The `StateSpace` struct literal, each field of [`state_space_outputs`] the expression
+/// `value(field, matrix)` (its `const` template, or zeros).
+fn state_space_literal(m: &Model, value: impl Fn(&str, &Mat) -> String) -> String {
+    let fields: Vec<String> = state_space_outputs(m)
+        .into_iter()
+        .map(|(k, x)| format!("{k}: {}", value(k, x)))
         .collect();
     format!(
         "::glimit::__private::StateSpace {{ {} }}",
@@ -394,7 +394,8 @@ fn emit(
                 .into_iter()
                 .map(|(k, m)| (k, m.clone()))
                 .collect(),
-            result: state_space_literal(str::to_string),
+            // Built in `ss` (below).
+            result: "ss".to_string(),
         },
         Method {
             name: "sensor_output",
@@ -444,56 +445,47 @@ fn emit(
         "#[automatically_derived] #[allow(clippy::approx_constant, clippy::excessive_precision, \
          clippy::too_many_lines, clippy::unreadable_literal, clippy::neg_multiply)] impl {name} {{\n"
     ));
+    // The plant's parameter-dependent entries written into `ss`: the body of
+    // `update_state_space()`, and of `state_space()` after its constant entries.
+    let ss_fields = plant_fields(model);
+    let plant: Vec<(&str, &Mat)> = ss_fields.iter().map(|(k, m)| (k.as_str(), *m)).collect();
+    let update = printer.update(&plant);
     for m in &methods {
         let outputs: Vec<(&str, &Mat)> = m.outputs.iter().map(|(k, v)| (*k, v)).collect();
-        let body = if m.name == "state_space" && printer.has_computed(&outputs) {
-            // Built where it is returned: zeros, the non-zero constants, then the entries
-            // of the in-place update, written out here rather than called (a plant copied
-            // from a `const` template, or one returned from a call, costs a copy of its
-            // 4.6 KB more; see BENCHMARKS.md).
-            let fields = plant_fields(model);
-            let ss: Vec<(&str, &Mat)> = fields.iter().map(|(k, m)| (k.as_str(), *m)).collect();
-            let zeros = state_space_literal(|k| {
-                let m = outputs.iter().find(|(name, _)| *name == k).map(|(_, m)| *m);
-                m.map(|m| printer.zeros(m)).unwrap_or_default()
-            });
-            format!(
-                "let mut ss = {zeros};\n{}{}",
-                printer.constants(&ss),
-                printer.update(&ss)
-            )
-        } else if m.name == "state_space" {
+        let body = if m.name != "state_space" {
+            printer.body(&outputs)
+        } else if update.is_empty() {
             // Nothing depends on runtime parameters: the plant is one `const`.
-            let literal = state_space_literal(str::to_uppercase);
+            let literal = state_space_literal(model, |k, _| k.to_uppercase());
             format!(
                 "{}const SS: {} = {literal};\nlet ss = SS;\n",
                 printer.templates(&outputs),
                 m.ret
             )
         } else {
-            printer.body(&outputs)
-        };
-        let result = if m.name == "state_space" {
-            "ss"
-        } else {
-            m.result.as_str()
+            // Built where it is returned: zeros, the non-zero constants, then the entries
+            // of the in-place update, written out here rather than called (a plant copied
+            // from a `const` template, or one returned from a call, costs a copy of its
+            // 4.6 KB more; see BENCHMARKS.md).
+            let zeros = state_space_literal(model, |_, x| printer.zeros(x));
+            format!(
+                "let mut ss = {zeros};\n{}{update}",
+                printer.constants(&plant)
+            )
         };
         out.push_str(&format!(
             "#[doc = {:?}] #[doc = \"\"] #[doc = {doc_spec:?}] #[must_use] pub {constness}fn {}(&self) -> {} {{\n{body}{}\n}}\n",
             format!(" {}", m.doc),
             m.name,
             m.ret,
-            result
+            m.result
         ));
     }
     {
-        let fields = plant_fields(model);
-        let outputs: Vec<(&str, &Mat)> = fields.iter().map(|(k, m)| (k.as_str(), *m)).collect();
-        let body = printer.update(&outputs);
-        let body = if body.is_empty() {
-            "let _ = (self, ss);\n".to_string()
+        let body = if update.is_empty() {
+            "let _ = (self, ss);\n"
         } else {
-            body
+            update.as_str()
         };
         out.push_str(&format!(
             "#[doc = \" Updates a plant made by `state_space()` in place for the current runtime\"] \
