@@ -321,23 +321,11 @@ fn human(file: &str, r: &Reference, m: &Matrices, modes: &[Mode]) -> String {
         );
     }
     for ((key, matrix), (_, note)) in m.named().into_iter().zip(MATRIX_NOTES) {
-        let _ = writeln!(
-            out,
-            "\n{key} ({}x{}): {note}",
-            matrix.nrows(),
-            matrix.ncols()
-        );
-        write_rows(&mut out, matrix);
+        write_matrix(&mut out, key, matrix, &format!(": {note}"));
     }
     for (key, pair) in m.named_factors() {
         for (side, x) in [("left", &pair.left), ("right", &pair.right)] {
-            let _ = writeln!(
-                out,
-                "\nuncertainty.{key}.{side} ({}x{})",
-                x.nrows(),
-                x.ncols()
-            );
-            write_rows(&mut out, x);
+            write_matrix(&mut out, &format!("uncertainty.{key}.{side}"), x, "");
         }
     }
     let _ = writeln!(out, "\nopen-loop modes (eigenvalues of A_p):");
@@ -368,7 +356,9 @@ fn human(file: &str, r: &Reference, m: &Matrices, modes: &[Mode]) -> String {
     out
 }
 
-fn write_rows(out: &mut String, m: &DMatrix<f64>) {
+/// `name (RxC)` and `suffix` on a line of its own after a blank one, then the rows.
+fn write_matrix(out: &mut String, name: &str, m: &DMatrix<f64>, suffix: &str) {
+    let _ = writeln!(out, "\n{name} ({}x{}){suffix}", m.nrows(), m.ncols());
     for row in m.row_iter() {
         let cells: Vec<String> = row
             .iter()

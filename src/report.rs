@@ -246,20 +246,15 @@ fn plot_freq(open: &[Point], closed: &[Point], path: &Path, direct: bool) -> Res
         .x_desc("frequency (Hz)")
         .y_desc(ydesc)
         .draw()?;
-    chart
-        .draw_series(LineSeries::new(
-            open.iter().map(|p| (p.hz, value(p))),
-            RED.stroke_width(2),
-        ))?
-        .label("open loop")
-        .legend(legend_mark(RED.stroke_width(2)));
-    chart
-        .draw_series(LineSeries::new(
-            closed.iter().map(|p| (p.hz, value(p))),
-            BLUE.stroke_width(2),
-        ))?
-        .label("closed loop")
-        .legend(legend_mark(BLUE.stroke_width(2)));
+    for (label, points, color) in [("open loop", open, RED), ("closed loop", closed, BLUE)] {
+        chart
+            .draw_series(LineSeries::new(
+                points.iter().map(|p| (p.hz, value(p))),
+                color.stroke_width(2),
+            ))?
+            .label(label)
+            .legend(legend_mark(color.stroke_width(2)));
+    }
     if !direct {
         let g = log_grid(1e-3, 1e2, 25);
         chart
