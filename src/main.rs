@@ -11,9 +11,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
+use glimit::analysis::modes::Mode;
+use glimit::analysis::simulate::Case;
 use glimit::export::{json_matrices, matlab_matrices};
-use glimit::modes::Mode;
-use glimit::simulate::Case;
 use glimit::spec::Spec;
 use glimit::{Matrices, Reference};
 use nalgebra::{DMatrix, Vector3};

@@ -9,9 +9,9 @@ use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::Path;
 
-use glimit::control::{ClosedLoop, Controller, Gains, Loops};
-use glimit::freq::{Point, db, goal, log_grid, transmissibility};
-use glimit::simulate::{Case, Comparison, run};
+use glimit::analysis::control::{ClosedLoop, Controller, Gains, Loops};
+use glimit::analysis::freq::{Point, db, goal, log_grid, transmissibility};
+use glimit::analysis::simulate::{Case, Comparison, run};
 use glimit::truth::TruthModel;
 use glimit::{Matrices, Reference};
 use plotters::prelude::*;
@@ -143,7 +143,7 @@ pub struct Freq {
 }
 
 /// One sensor output of a trace, scaled, as plot points (t, value).
-fn points(trace: &glimit::simulate::Trace, output: usize, scale: f64) -> Vec<(f64, f64)> {
+fn points(trace: &glimit::analysis::simulate::Trace, output: usize, scale: f64) -> Vec<(f64, f64)> {
     trace
         .time
         .iter()

@@ -175,7 +175,7 @@ fn exporters_and_analysis_run_on_generated_models() {
         a.as_object().unwrap().keys().collect::<Vec<_>>(),
         b.as_object().unwrap().keys().collect::<Vec<_>>()
     );
-    let modes = glimit::modes::modes(&GLimit.state_space().a).unwrap();
+    let modes = glimit::analysis::modes::modes(&GLimit.state_space().a).unwrap();
     assert_eq!(modes.len(), 6);
     assert!(glimit::export::matlab(&GLimit, "g-LIMIT").contains("sys = ss("));
 }

@@ -4,9 +4,9 @@
 
 mod common;
 
-use glimit::control::{ClosedLoop, Controller, Gains, Loops};
-use glimit::freq::{db, goal, log_grid, transmissibility};
-use glimit::simulate::{Case, run};
+use glimit::analysis::control::{ClosedLoop, Controller, Gains, Loops};
+use glimit::analysis::freq::{db, goal, log_grid, transmissibility};
+use glimit::analysis::simulate::{Case, run};
 use glimit::truth::TruthModel;
 use glimit::{Matrices, Reference};
 
@@ -125,7 +125,7 @@ fn transmissibility_passes_static_and_attenuates_with_control() {
         }
     }
     // Above the umbilical modes, control attenuates more than the open loop.
-    let at = |t: &[glimit::freq::Point], f: f64| {
+    let at = |t: &[glimit::analysis::freq::Point], f: f64| {
         t.iter()
             .find(|p| (p.hz / f - 1.0).abs() < 1e-9)
             .unwrap()
@@ -138,7 +138,7 @@ fn transmissibility_passes_static_and_attenuates_with_control() {
 /// actuator force pulse, open loop, on the four-module spec.
 #[test]
 fn custom_scenarios_agree_too() {
-    use glimit::simulate::{Scenario, linear, nonlinear};
+    use glimit::analysis::simulate::{Scenario, linear, nonlinear};
     let (m, truth) = setup("quad.toml");
     let k = Controller::design(&m, &Gains::default(), Loops::OFF).unwrap();
     let cl = ClosedLoop::new(&m, &k);

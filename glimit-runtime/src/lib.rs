@@ -39,7 +39,8 @@
 //!
 //! Without features the crate is `no_std` and allocation-free: the trait, the matrix types,
 //! the building blocks of [`skew`], the trigonometry of [`trig`] and the multiply-add of
-//! [`fused`] (fused only with `std`).
+//! [`fused`] (fused only with `std`), and the zero-order-hold discretization of
+//! [`analysis::discrete`].
 
 #![no_std]
 #![warn(missing_docs)]
@@ -49,7 +50,7 @@ extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
-pub mod discrete;
+pub mod analysis;
 pub mod error;
 pub mod fused;
 pub mod model;
@@ -60,20 +61,12 @@ pub mod validate;
 
 #[cfg(feature = "alloc")]
 pub mod config;
-#[cfg(feature = "alloc")]
-pub mod control;
 #[cfg(feature = "std")]
 pub mod export;
 #[cfg(feature = "alloc")]
-pub mod freq;
-#[cfg(feature = "alloc")]
 pub mod matrices;
 #[cfg(feature = "alloc")]
-pub mod modes;
-#[cfg(feature = "alloc")]
 pub mod reference;
-#[cfg(feature = "alloc")]
-pub mod simulate;
 #[cfg(feature = "spec")]
 pub mod spec;
 #[cfg(feature = "alloc")]

@@ -211,7 +211,7 @@ pub struct Spec {
 }
 
 /// The `[control]` table: bandwidths (Hz) of the g-LIMIT control loops used by the
-/// analysis (`glimit_runtime::control::Gains`); each key is optional and defaults to the
+/// analysis (`glimit_runtime::analysis::control::Gains`); each key is optional and defaults to the
 /// value of `Gains::default()`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ControlSpec {

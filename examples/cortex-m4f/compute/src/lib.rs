@@ -8,7 +8,7 @@
 
 use glimit::__private::nalgebra::{RealField, SMatrix, SVector};
 use glimit::IsolatorModel;
-use glimit::discrete::{step, zoh};
+use glimit::analysis::discrete::{step, zoh};
 
 macro_rules! w1 {
     ($name:ident, $t:ty, $scalar:ident) => {

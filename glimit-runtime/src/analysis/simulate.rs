@@ -1,5 +1,5 @@
 //! Time responses: the TM's three verification cases of section 5, on the linear closed
-//! loop (exact zero-order-hold discretization, [`crate::discrete`]) and on the nonlinear
+//! loop (exact zero-order-hold discretization, [`crate::analysis::discrete`]) and on the nonlinear
 //! truth model with the same controller (fixed-step RK4), with their outputs compared.
 //!
 //! 1. [`Case::DirectForce`]: a direct disturbance force f_d (a 2 s pulse at the spec's
@@ -14,8 +14,8 @@ use alloc::vec::Vec;
 
 use nalgebra::{DMatrix, DVector, Quaternion, SMatrix, UnitQuaternion, Vector3};
 
-use crate::control::{ClosedLoop, Controller, Loops};
-use crate::discrete::zoh;
+use crate::analysis::control::{ClosedLoop, Controller, Loops};
+use crate::analysis::discrete::zoh;
 use crate::truth::{Inputs, State, TruthModel};
 
 /// One of the three verification cases.
@@ -374,7 +374,7 @@ pub fn nonlinear(truth: &TruthModel, k: &Controller, scenario: &Scenario<'_>) ->
 pub enum RunError {
     /// The controller cannot be built.
     #[error(transparent)]
-    Control(#[from] crate::control::ControlError),
+    Control(#[from] crate::analysis::control::ControlError),
     /// The closed loop cannot be simulated.
     #[error(transparent)]
     Simulate(#[from] SimulateError),
@@ -384,7 +384,7 @@ pub enum RunError {
 pub fn run(
     matrices: &crate::Matrices,
     truth: &TruthModel,
-    gains: &crate::control::Gains,
+    gains: &crate::analysis::control::Gains,
     case: Case,
 ) -> Result<Comparison, RunError> {
     let k = Controller::design(matrices, gains, case.loops())?;

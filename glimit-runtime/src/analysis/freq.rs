@@ -6,7 +6,7 @@ use alloc::vec::Vec;
 
 use nalgebra::{Complex, DMatrix};
 
-use crate::control::ClosedLoop;
+use crate::analysis::control::ClosedLoop;
 
 /// The frequency response at one frequency.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,0 +1,14 @@
+//! The analysis around the model: the g-LIMIT controllers and their closed loop
+//! ([`control`]), zero-order-hold discretization ([`discrete`], `no_std`), the TM's section 5
+//! simulations ([`simulate`]), frequency responses ([`freq`]) and modes ([`modes`]).
+
+pub mod discrete;
+
+#[cfg(feature = "alloc")]
+pub mod control;
+#[cfg(feature = "alloc")]
+pub mod freq;
+#[cfg(feature = "alloc")]
+pub mod modes;
+#[cfg(feature = "alloc")]
+pub mod simulate;
