@@ -205,7 +205,7 @@ pub fn freq(a: &Analysis, dir: &Path) -> Result<Freq, Error> {
     std::fs::write(dir.join("transmissibility.csv"), csv)?;
     plot_freq(&t_open, &t_closed, &dir.join("transmissibility.svg"), false)?;
     plot_freq(&t_open, &t_closed, &dir.join("direct.svg"), true)?;
-    let eigen_re: Vec<f64> = closed.eigenvalues().iter().map(|l| l.re).collect();
+    let eigen_re: Vec<f64> = closed.eigenvalues()?.iter().map(|l| l.re).collect();
     Ok(Freq {
         open: t_open,
         closed: t_closed,

@@ -71,6 +71,7 @@ fn closed_loops_are_stable() {
     );
     let worst = cl
         .eigenvalues()
+        .unwrap()
         .iter()
         .fold(f64::NEG_INFINITY, |a, l| a.max(l.re));
     println!("both loops: largest real part {worst:e}");
@@ -86,6 +87,7 @@ fn closed_loops_are_stable() {
     );
     let unstable: Vec<_> = cl
         .eigenvalues()
+        .unwrap()
         .into_iter()
         .filter(|l| l.re > 1e-4)
         .collect();

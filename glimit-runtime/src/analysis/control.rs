@@ -268,8 +268,11 @@ impl ClosedLoop {
         }
     }
 
-    /// The eigenvalues of the closed loop (for stability: all real parts negative).
-    pub fn eigenvalues(&self) -> Vec<nalgebra::Complex<f64>> {
-        self.a.complex_eigenvalues().iter().copied().collect()
+    /// The eigenvalues of the closed loop (for stability: all real parts negative), in
+    /// bounded time ([`crate::analysis::eigen`]).
+    pub fn eigenvalues(
+        &self,
+    ) -> Result<Vec<nalgebra::Complex<f64>>, crate::analysis::eigen::EigenError> {
+        crate::analysis::eigen::eigenvalues(&self.a)
     }
 }

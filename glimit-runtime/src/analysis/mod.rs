@@ -7,6 +7,8 @@ pub mod discrete;
 #[cfg(feature = "alloc")]
 pub mod control;
 #[cfg(feature = "alloc")]
+pub mod eigen;
+#[cfg(feature = "alloc")]
 pub mod freq;
 #[cfg(feature = "alloc")]
 pub mod modes;
