@@ -5,6 +5,7 @@
 //! Bad input prints one line per error, `file:line:col: key: message`, and exits with 2.
 
 mod report;
+mod robust;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -40,6 +41,33 @@ enum Command {
     Simulate(SimulateArgs),
     /// The open- and closed-loop transmissibility against the g-LIMIT goal.
     Freq(ReportArgs),
+    /// Robustness over the declared uncertainty set ([robustness]): the controller (designed
+    /// by glimit unless [control] gives it), mu, the vertices, a Monte Carlo on the exact
+    /// plants, the travel budget, and the verdict on the goal.
+    Robust(RobustArgs),
+}
+
+#[derive(Args)]
+struct RobustArgs {
+    /// The spec file.
+    spec: PathBuf,
+    /// Give a runtime parameter a value; repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
+    set: Vec<(String, f64)>,
+    /// Monte Carlo draws on the exact perturbed plants.
+    #[arg(long, default_value_t = 10_000)]
+    draws: usize,
+    /// The Monte Carlo's seed (draw i is ChaCha8 stream i of it: reproducible on any
+    /// number of threads).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print the controller JSON (state space, gains, set, margins) instead of the summary.
+    #[arg(long)]
+    json: bool,
+    /// Also write the LFT's M(jw) at every frequency of mu's grid, with glimit's bounds, as
+    /// JSON to this file (for an independent check of the bounds, `.ci/ab13md.py`).
+    #[arg(long, value_name = "PATH")]
+    mu_samples: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -52,6 +80,12 @@ struct ReportArgs {
     /// Give a runtime parameter a value; repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     set: Vec<(String, f64)>,
+    /// Monte Carlo draws on the exact perturbed plants (report and freq).
+    #[arg(long, default_value_t = 10_000)]
+    draws: usize,
+    /// The Monte Carlo's seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 #[derive(Args)]
@@ -87,6 +121,11 @@ fn parse_assignment(s: &str) -> Result<(String, f64), String> {
     let (name, value) = s
         .split_once('=')
         .ok_or_else(|| format!("`{s}` is not NAME=VALUE"))?;
+    if name.trim().is_empty() {
+        return Err(format!(
+            "`{s}`: the parameter name is empty (give NAME=VALUE)"
+        ));
+    }
     let value: f64 = value
         .trim()
         .parse()
@@ -123,6 +162,7 @@ fn main() -> ExitCode {
         Command::Report(args) => analyse(&args, Task::Report),
         Command::Simulate(args) => analyse(&args.report, Task::Case(args.case)),
         Command::Freq(args) => analyse(&args, Task::Freq),
+        Command::Robust(args) => robust_command(&args),
     };
     match result {
         Ok(text) => {
@@ -157,42 +197,67 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("target/glimit-report").join(&stem));
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| fail(&format!("cannot create {}: {e}", dir.display())))?;
-    let a = report::analysis(&spec, config).map_err(|e| fail(&e))?;
-    let mut out = String::new();
-    let _ = writeln!(out, "{} ({file}) -> {}", spec.name, dir.display());
-    let g = a.gains;
-    let _ = writeln!(
-        out,
-        "controller: position corner {} Hz, acceleration loop {} Hz, leak {} Hz",
-        g.position_hz, g.acceleration_hz, g.leak_hz
-    );
+    // Output errors name the output, not the spec.
+    let unwritable = |path: &Path, e: &dyn std::fmt::Display| {
+        vec![format!("{}: cannot write the output: {e}", path.display())]
+    };
+    let written = |e: Box<dyn std::error::Error>| {
+        if e.is::<std::io::Error>()
+            || e.is::<plotters::drawing::DrawingAreaErrorKind<std::io::Error>>()
+        {
+            unwritable(&dir, &e)
+        } else {
+            fail(&e)
+        }
+    };
+    std::fs::create_dir_all(&dir).map_err(|e| {
+        vec![format!(
+            "{}: cannot create the output directory: {e}",
+            dir.display()
+        )]
+    })?;
     let cases: Vec<u32> = match task {
         Task::Report => vec![1, 2, 3],
         Task::Case(n) => vec![n],
         Task::Freq => vec![],
     };
-    let total = cases.len() + 2;
-    let mut step = 1;
+    let total = cases.len() + 3;
+    report::progress(
+        1,
+        total,
+        "controller design over the declared uncertainty set",
+    );
+    // Case 1 runs with the loops open: it needs no controller.
+    let loops_open = matches!(task, Task::Case(1));
+    let a = report::analysis(&spec, config.clone(), loops_open).map_err(|e| fail(&e))?;
+    let mut out = String::new();
+    let _ = writeln!(out, "{} ({file}) -> {}", spec.name, dir.display());
+    let _ = writeln!(out, "{}", robust::controller_line(&a.chosen));
+    let mut step = 2;
     if matches!(task, Task::Report) {
         report::progress(step, total, "model, JSON and MATLAB");
-        std::fs::write(dir.join("model.json"), json_matrices(&a.matrices) + "\n")
-            .map_err(|e| fail(&e))?;
-        std::fs::write(
-            dir.join("model.m"),
-            matlab_matrices(&a.matrices, &spec.name),
-        )
-        .map_err(|e| fail(&e))?;
+        let (json, m) = (dir.join("model.json"), dir.join("model.m"));
+        std::fs::write(&json, json_matrices(&a.matrices) + "\n")
+            .map_err(|e| unwritable(&json, &e))?;
+        std::fs::write(&m, matlab_matrices(&a.matrices, &spec.name))
+            .map_err(|e| unwritable(&m, &e))?;
         let modes = a.matrices.modes().map_err(|e| fail(&e))?;
         let _ = writeln!(out, "open-loop modes:");
         for (i, m) in modes.iter().enumerate() {
-            let zeta = if m.rigid {
-                "rigid".to_string()
-            } else {
-                format!("{:.4}", m.damping_ratio)
+            let what = match m {
+                Mode::Oscillatory {
+                    frequency_hz,
+                    damping_ratio,
+                    ..
+                } => format!("{} Hz, zeta {damping_ratio:.4}", number(*frequency_hz, 4)),
+                Mode::Rigid { .. } => "0.0000 Hz, zeta rigid".to_string(),
+                Mode::Real { .. } => match (m.time_constant(), m.doubling_time()) {
+                    (Some(tau), _) => format!("real, tau = {} s", number(tau, 4)),
+                    (_, Some(t2)) => format!("real, UNSTABLE, doubling time {} s", number(t2, 4)),
+                    _ => "real".to_string(),
+                },
             };
-            let _ = writeln!(out, "  {}: {:.4} Hz, zeta {zeta}", i + 1, m.frequency_hz);
+            let _ = writeln!(out, "  {}: {what}", i + 1);
         }
         step += 1;
     }
@@ -203,11 +268,29 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
             &format!("case {n}: linear and nonlinear simulation"),
         );
         let case = Case::from_number(n).ok_or_else(|| fail(&"no such case"))?;
-        let cmp = report::case(&a, case, &dir).map_err(|e| fail(&e))?;
-        let worst = cmp.worst_relative().into_iter().fold(0.0f64, f64::max);
+        let cmp = report::case(&a, case, &dir).map_err(written)?;
+        let worst = cmp.worst_relative().into_iter().reduce(|a, b| {
+            if a.is_nan() || b.is_nan() {
+                f64::NAN
+            } else {
+                a.max(b)
+            }
+        });
+        let verdict = match (cmp.diverged_at(), worst) {
+            (Some(t), _) => {
+                let which = if cmp.linear.diverged_at == Some(t) {
+                    "linear"
+                } else {
+                    "nonlinear"
+                };
+                format!("diverged at t = {t:.2} s ({which} model)")
+            }
+            (None, Some(w)) if w.is_finite() => format!("worst relative difference {w:.2e}"),
+            _ => "no finite difference".to_string(),
+        };
         let _ = write!(
             out,
-            "case {n}: linear vs nonlinear, worst relative difference {worst:.2e} (case{n}.csv, case{n}.svg)"
+            "case {n}: linear vs nonlinear, {verdict} (case{n}.csv, case{n}.svg)"
         );
         if case == Case::InitialDisplacement {
             match cmp.settling_time() {
@@ -223,22 +306,29 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
         step += 1;
     }
     if !matches!(task, Task::Case(_)) {
-        report::progress(step, total, "transmissibility");
-        let report::Freq {
-            open,
-            closed,
-            stiffer,
-            eigen_re: eig,
-        } = report::freq(&a, &dir).map_err(|e| fail(&e))?;
-        out.push_str(&report::attenuation_lines(&open, &closed, &stiffer));
-        let worst = eig.iter().fold(f64::NEG_INFINITY, |a, b| a.max(*b));
+        report::progress(
+            step,
+            total,
+            "robustness: mu, vertices, Monte Carlo, travel, transmissibility",
+        );
+        let r = report::assessment(&a, &config, args.draws, args.seed).map_err(|e| fail(&e))?;
+        report::freq(&a, &r, &dir).map_err(written)?;
+        let controller = dir.join("controller.json");
+        std::fs::write(
+            &controller,
+            glimit::export::controller_json(&r, &spec.name) + "\n",
+        )
+        .map_err(|e| unwritable(&controller, &e))?;
+        out.push_str(&robust::summary(&r, &config));
         let _ = writeln!(
             out,
-            "closed loop (both loops): {} eigenvalues, largest real part {worst:.3e} ({})",
-            eig.len(),
-            if worst < 0.0 { "stable" } else { "not stable" }
+            "files: transmissibility.csv, transmissibility.svg, direct.svg, mu.csv, controller.json{}",
+            if matches!(task, Task::Report) {
+                ", model.json, model.m, case1-3.csv, case1-3.svg"
+            } else {
+                ""
+            }
         );
-        let _ = writeln!(out, "plots: transmissibility.svg, direct.svg");
     }
     Ok(out)
 }
@@ -331,29 +421,44 @@ fn human(file: &str, r: &Reference, m: &Matrices, modes: &[Mode]) -> String {
     let _ = writeln!(out, "\nopen-loop modes (eigenvalues of A_p):");
     let _ = writeln!(out, "  mode   f_n (Hz)    zeta       eigenvalues (1/s)");
     for (i, mode) in modes.iter().enumerate() {
-        let [l1, l2] = mode.eigenvalues;
-        let (zeta, eig) = if mode.rigid {
-            ("rigid".to_string(), "0, 0 (rigid-body mode)".to_string())
-        } else if l1.im != 0.0 {
-            (
-                format!("{:.5}", mode.damping_ratio),
-                format!("{:.6} +- {:.6}i", l1.re, l1.im),
-            )
-        } else {
-            (
-                format!("{:.5}", mode.damping_ratio),
-                format!("{:.6}, {:.6}", l1.re, l2.re),
-            )
+        let (f, zeta, eig) = match *mode {
+            Mode::Oscillatory {
+                frequency_hz,
+                damping_ratio,
+                eigenvalue: l,
+            } => (
+                number(frequency_hz, 6),
+                format!("{damping_ratio:.5}"),
+                format!("{} +- {}i", number(l.re, 6), number(l.im, 6)),
+            ),
+            Mode::Rigid { multiplicity } => (
+                format!("{:.6}", 0.0),
+                "rigid".to_string(),
+                if multiplicity == 2 { "0, 0" } else { "0" }.to_string() + " (rigid-body mode)",
+            ),
+            Mode::Real { eigenvalue } => {
+                let note = match (mode.time_constant(), mode.doubling_time()) {
+                    (Some(tau), _) => format!("real, tau = {} s", number(tau, 4)),
+                    (_, Some(t2)) => format!("real, UNSTABLE, doubling time {} s", number(t2, 4)),
+                    _ => "real".to_string(),
+                };
+                let l = number(eigenvalue, 6);
+                ("-".to_string(), "-".to_string(), format!("{l} ({note})"))
+            }
         };
-        let _ = writeln!(
-            out,
-            "  {:<4}   {:<10.6}  {:<9}  {eig}",
-            i + 1,
-            mode.frequency_hz,
-            zeta
-        );
+        let _ = writeln!(out, "  {:<4}   {f:<10}  {zeta:<9}  {eig}", i + 1);
     }
     out
+}
+
+/// `x` with `digits` decimals where that reads well (0, or 1e-4 <= |x| < 1e6), else in
+/// scientific notation: an extreme spec's eigenvalues print in a few characters.
+fn number(x: f64, digits: usize) -> String {
+    if x == 0.0 || (1e-4..1e6).contains(&x.abs()) {
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.digits$e}")
+    }
 }
 
 /// `name (RxC)` and `suffix` on a line of its own after a blank one, then the rows.
@@ -366,4 +471,60 @@ fn write_matrix(out: &mut String, name: &str, m: &DMatrix<f64>, suffix: &str) {
             .collect();
         let _ = writeln!(out, " {}", cells.join(""));
     }
+}
+
+/// `glimit robust`.
+fn robust_command(args: &RobustArgs) -> Result<String, Vec<String>> {
+    use glimit::analysis::robust::{Lft, Ranges, UncertaintySet, assess, mu_grid};
+    let (spec, config) = load(&args.spec, &args.set)?;
+    let file = args.spec.display().to_string();
+    let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
+    let ranges = Ranges::from_spec(&spec);
+    report::progress(1, 2, "controller design over the declared set");
+    let chosen = robust::controller(&spec, &config, &ranges).map_err(|e| fail(&e))?;
+    report::progress(2, 2, "mu, vertices, Monte Carlo, travel");
+    let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
+    let a = assess(&config, &set, &chosen.gains, args.draws, args.seed).map_err(|e| fail(&e))?;
+    if let Some(path) = &args.mu_samples {
+        let lft = Lft::new(&config, &set, &a.controller).map_err(|e| fail(&e))?;
+        let grid = mu_grid(&lft).map_err(|e| fail(&e))?;
+        let text = mu_samples(&lft, &grid).map_err(|e| fail(&e))?;
+        std::fs::write(path, text)
+            .map_err(|e| vec![format!("{}: cannot write the output: {e}", path.display())])?;
+    }
+    if args.json {
+        return Ok(glimit::export::controller_json(&a, &spec.name) + "\n");
+    }
+    let mut out = String::new();
+    let _ = writeln!(out, "{} ({file})", spec.name);
+    let _ = writeln!(out, "{}", robust::controller_line(&chosen));
+    out.push_str(&robust::summary(&a, &config));
+    Ok(out)
+}
+
+/// The LFT's `M(j w)` on `grid` with glimit's mu bounds, as JSON.
+fn mu_samples(
+    lft: &glimit::analysis::robust::Lft,
+    grid: &[f64],
+) -> Result<String, Box<dyn std::error::Error>> {
+    use glimit::analysis::robust::mu;
+    let mut points = Vec::new();
+    for &hz in grid {
+        let Some(m) = lft.m(hz) else { continue };
+        let b = mu::bounds(&m, &lft.blocks, None)?;
+        let part = |f: &dyn Fn(&nalgebra::Complex<f64>) -> f64| -> Vec<Vec<f64>> {
+            m.row_iter().map(|r| r.iter().map(f).collect()).collect()
+        };
+        points.push(serde_json::json!({
+            "hz": hz,
+            "re": part(&|z| z.re),
+            "im": part(&|z| z.im),
+            "upper": b.upper,
+            "lower": b.lower,
+        }));
+    }
+    Ok(serde_json::to_string(&serde_json::json!({
+        "blocks": lft.blocks,
+        "points": points,
+    }))?)
 }

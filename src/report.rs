@@ -11,6 +11,7 @@ use std::path::Path;
 
 use glimit::analysis::control::{ClosedLoop, Controller, Gains, Loops};
 use glimit::analysis::freq::{Point, db, goal, log_grid, transmissibility};
+use glimit::analysis::robust::{Assessment, Ranges, UncertaintySet};
 use glimit::analysis::simulate::{Case, Comparison, run};
 use glimit::truth::TruthModel;
 use glimit::{Matrices, Reference};
@@ -30,9 +31,10 @@ pub struct Analysis {
     pub matrices: Matrices,
     pub truth: TruthModel,
     pub gains: Gains,
-    /// The plant with every umbilical 20 % stiffer than modelled (TM section 4's
-    /// uncertainty), for the robustness of the model-based stiffness cancellation.
-    pub stiffer: Matrices,
+    /// The controller and where it comes from (the design, or `[control]`).
+    pub chosen: crate::robust::Chosen,
+    /// The declared uncertainty set's ranges.
+    pub ranges: Ranges,
 }
 
 /// Runs one case and writes its CSV and SVG into `dir`.
@@ -69,7 +71,14 @@ fn plot_case(cmp: &Comparison, names: &[String], path: &Path) -> Result<(), Erro
     root.fill(&WHITE)?;
     let panels = root.split_evenly((2, 1));
     let ns = cmp.linear.sensors.ncols();
-    let t_end = *cmp.linear.time.last().unwrap_or(&1.0);
+    // A run that diverged at once has no time span: plot a second.
+    let t_end = cmp
+        .linear
+        .time
+        .last()
+        .copied()
+        .filter(|t| t.is_finite() && *t > 0.0)
+        .unwrap_or(1.0);
     let title = match cmp.case {
         Case::DirectForce => "case 1: direct force pulse, controllers off",
         Case::BaseSine => "case 2: sinusoidal base acceleration, acceleration loop on",
@@ -81,6 +90,8 @@ fn plot_case(cmp: &Comparison, names: &[String], path: &Path) -> Result<(), Erro
         (0..ns / 2, "position sensors (mm)", 1e3),
         (ns / 2..ns, "accelerometers (micro-g)", 1e6 / 9.80665),
     ]) {
+        // The range of the finite values only (an infinite range never ends plotters' search
+        // for key points), within +-1e300 so that its width is finite too.
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for j in range.clone() {
             for v in cmp
@@ -90,12 +101,18 @@ fn plot_case(cmp: &Comparison, names: &[String], path: &Path) -> Result<(), Erro
                 .iter()
                 .chain(cmp.truth.sensors.column(j).iter())
             {
-                lo = lo.min(v * scale);
-                hi = hi.max(v * scale);
+                let v = v * scale;
+                if v.is_finite() {
+                    lo = lo.min(v.max(-1e300));
+                    hi = hi.max(v.min(1e300));
+                }
             }
         }
-        if hi <= lo {
-            hi = lo + 1.0;
+        if lo > hi {
+            (lo, hi) = (-1.0, 1.0);
+        } else if hi <= lo {
+            let half = if lo == 0.0 { 1.0 } else { 0.5 * lo.abs() };
+            (lo, hi) = (lo - half, hi + half);
         }
         let pad = 0.05 * (hi - lo);
         let caption = if range.start == 0 {
@@ -132,16 +149,6 @@ fn plot_case(cmp: &Comparison, names: &[String], path: &Path) -> Result<(), Erro
     Ok(())
 }
 
-/// The frequency analysis: open- and closed-loop transmissibility, and the real parts of
-/// the closed loop's eigenvalues.
-pub struct Freq {
-    pub open: Vec<Point>,
-    pub closed: Vec<Point>,
-    /// Closed loop on the 20 % stiffer plant, controller designed on the nominal one.
-    pub stiffer: Vec<Point>,
-    pub eigen_re: Vec<f64>,
-}
-
 /// One sensor output of a trace, scaled, as plot points (t, value).
 fn points(trace: &glimit::analysis::simulate::Trace, output: usize, scale: f64) -> Vec<(f64, f64)> {
     trace
@@ -169,61 +176,132 @@ fn draw_legend<'a, CT: plotters::coord::CoordTranslate>(
     Ok(())
 }
 
-/// The open- and closed-loop transmissibility, written as CSV and SVG.
-pub fn freq(a: &Analysis, dir: &Path) -> Result<Freq, Error> {
-    let grid = log_grid(1e-3, 1e2, 25);
-    let open = ClosedLoop::new(
-        &a.matrices,
-        &Controller::design(&a.matrices, &a.gains, Loops::OFF)?,
+/// The transmissibility of the robustness assessment (open loop, nominal closed loop at every
+/// site, the Monte Carlo envelope, the goal) and mu, written as CSV and SVG, and the direct
+/// force response.
+pub fn freq(a: &Analysis, r: &Assessment, dir: &Path) -> Result<(), Error> {
+    let mut csv = String::from("hz");
+    let db_or = |x: f64| if x > 0.0 { db(x) } else { -200.0 };
+    let mut columns: Vec<String> = vec!["open_loop_worst".into()];
+    columns.extend(
+        r.sites
+            .iter()
+            .map(|s| format!("nominal_{}", s.name.replace(' ', "_"))),
     );
-    let closed = ClosedLoop::new(
-        &a.matrices,
-        &Controller::design(&a.matrices, &a.gains, Loops::BOTH)?,
-    );
-    let t_open = transmissibility(&open, &grid);
-    let t_closed = transmissibility(&closed, &grid);
-    let nominal = Controller::design(&a.matrices, &a.gains, Loops::BOTH)?;
-    let t_stiffer = transmissibility(&ClosedLoop::new(&a.stiffer, &nominal), &grid);
-    let mut csv = String::from(
-        "hz,open_max_sv,closed_max_sv,closed_x,closed_y,closed_z,goal,direct_open_max_sv,direct_closed_max_sv\n",
-    );
-    for (o, c) in t_open.iter().zip(&t_closed) {
-        let _ = writeln!(
-            csv,
-            "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
-            o.hz,
-            o.max_sv,
-            c.max_sv,
-            c.axes[0],
-            c.axes[1],
-            c.axes[2],
-            goal(o.hz),
-            o.direct_max_sv,
-            c.direct_max_sv
-        );
+    columns.extend(["nominal_worst".into(), "envelope".into(), "goal".into()]);
+    for c in &columns {
+        let _ = write!(csv, ",{c} (1),{c} (dB)");
+    }
+    csv.push('\n');
+    let worst = r.nominal_worst();
+    for (i, f) in r.grid.iter().enumerate() {
+        let mut values = vec![r.open[i]];
+        values.extend(r.nominal[i].iter().copied());
+        values.push(worst[i]);
+        values.push(r.monte_carlo.envelope.get(i).copied().unwrap_or(f64::NAN));
+        values.push(goal(*f));
+        let _ = write!(csv, "{f}");
+        for v in values {
+            let _ = write!(csv, ",{v:e},{:.4}", db_or(v));
+        }
+        csv.push('\n');
     }
     std::fs::write(dir.join("transmissibility.csv"), csv)?;
-    plot_freq(&t_open, &t_closed, &dir.join("transmissibility.svg"), false)?;
-    plot_freq(&t_open, &t_closed, &dir.join("direct.svg"), true)?;
-    let eigen_re: Vec<f64> = closed.eigenvalues()?.iter().map(|l| l.re).collect();
-    Ok(Freq {
-        open: t_open,
-        closed: t_closed,
-        stiffer: t_stiffer,
-        eigen_re,
-    })
+    if let Some(mu) = &r.mu {
+        let mut csv = String::from("hz,mu_upper,mu_lower\n");
+        for ((f, u), l) in mu.grid.iter().zip(&mu.upper).zip(&mu.lower) {
+            let _ = writeln!(csv, "{f},{u:e},{l:e}");
+        }
+        std::fs::write(dir.join("mu.csv"), csv)?;
+    }
+    let open = Curve {
+        label: "open loop (worst site)",
+        points: r.grid.iter().copied().zip(r.open.iter().copied()).collect(),
+        color: RED,
+    };
+    let nominal = Curve {
+        label: "closed loop, nominal (worst site)",
+        points: r.grid.iter().copied().zip(worst.iter().copied()).collect(),
+        color: BLUE,
+    };
+    let envelope = Curve {
+        label: "closed loop, Monte Carlo envelope",
+        points: r
+            .grid
+            .iter()
+            .copied()
+            .zip(r.monte_carlo.envelope.iter().copied())
+            .collect(),
+        color: GREEN,
+    };
+    plot_freq(
+        &[open, nominal, envelope],
+        &dir.join("transmissibility.svg"),
+        false,
+    )?;
+    let grid = log_grid(1e-3, 1e2, 25);
+    let direct = |loops| -> Result<Vec<(f64, f64)>, Error> {
+        let cl = ClosedLoop::new(
+            &a.matrices,
+            &Controller::design(&a.matrices, &a.gains, loops)?,
+        );
+        Ok(transmissibility(&cl, &grid)
+            .into_iter()
+            .map(|p: Point| (p.hz, p.direct_max_sv))
+            .collect())
+    };
+    plot_freq(
+        &[
+            Curve {
+                label: "open loop",
+                points: direct(Loops::OFF)?,
+                color: RED,
+            },
+            Curve {
+                label: "closed loop",
+                points: direct(Loops::BOTH)?,
+                color: BLUE,
+            },
+        ],
+        &dir.join("direct.svg"),
+        true,
+    )?;
+    Ok(())
 }
 
-fn plot_freq(open: &[Point], closed: &[Point], path: &Path, direct: bool) -> Result<(), Error> {
+/// One curve of a frequency plot: `(f, |T|)` points (linear), its label and colour.
+struct Curve {
+    label: &'static str,
+    points: Vec<(f64, f64)>,
+    color: RGBColor,
+}
+
+fn plot_freq(curves: &[Curve], path: &Path, direct: bool) -> Result<(), Error> {
     let root = SVGBackend::new(path, (1000, 650)).into_drawing_area();
     root.fill(&WHITE)?;
-    let value = |p: &Point| db(if direct { p.direct_max_sv } else { p.max_sv });
-    let all: Vec<f64> = open.iter().chain(closed).map(value).collect();
+    // dB floored at -200 dB (a zero transmissibility is -inf dB); the range from the
+    // finite values only, with the default range's bounds when there are none.
+    const FLOOR_DB: f64 = -200.0;
+    let value = |x: f64| {
+        let v = db(x);
+        if v.is_nan() { v } else { v.max(FLOOR_DB) }
+    };
+    let default_lo = if direct { 0.0 } else { -80.0 };
+    let all: Vec<f64> = curves
+        .iter()
+        .flat_map(|c| c.points.iter().map(|p| value(p.1)))
+        .filter(|v| v.is_finite())
+        .collect();
     let lo = all
         .iter()
         .fold(f64::INFINITY, |a, b| a.min(*b))
-        .min(if direct { 0.0 } else { -80.0 });
-    let hi = all.iter().fold(f64::NEG_INFINITY, |a, b| a.max(*b)) + 5.0;
+        .min(default_lo);
+    let top = all.iter().fold(f64::NEG_INFINITY, |a, b| a.max(*b));
+    let hi = if top > lo {
+        top.min(1e3) + 5.0
+    } else {
+        lo + 20.0
+    };
     let (caption, ydesc) = if direct {
         (
             "direct force f_d to platform acceleration (largest singular value)",
@@ -231,7 +309,7 @@ fn plot_freq(open: &[Point], closed: &[Point], path: &Path, direct: bool) -> Res
         )
     } else {
         (
-            "transmissibility: base to platform acceleration (largest singular value)",
+            "transmissibility: base to platform acceleration, worst of CM and accelerometers",
             "|T| (dB)",
         )
     };
@@ -246,14 +324,21 @@ fn plot_freq(open: &[Point], closed: &[Point], path: &Path, direct: bool) -> Res
         .x_desc("frequency (Hz)")
         .y_desc(ydesc)
         .draw()?;
-    for (label, points, color) in [("open loop", open, RED), ("closed loop", closed, BLUE)] {
+    for c in curves {
+        if c.points.is_empty() {
+            continue;
+        }
+        let (lo_f, hi_f) = (1e-3, 1e2);
         chart
             .draw_series(LineSeries::new(
-                points.iter().map(|p| (p.hz, value(p))),
-                color.stroke_width(2),
+                c.points
+                    .iter()
+                    .filter(|p| p.0 >= lo_f && p.0 <= hi_f && value(p.1).is_finite())
+                    .map(|p| (p.0, value(p.1).min(hi))),
+                c.color.stroke_width(2),
             ))?
-            .label(label)
-            .legend(legend_mark(color.stroke_width(2)));
+            .label(c.label)
+            .legend(legend_mark(c.color.stroke_width(2)));
     }
     if !direct {
         let g = log_grid(1e-3, 1e2, 25);
@@ -270,46 +355,42 @@ fn plot_freq(open: &[Point], closed: &[Point], path: &Path, direct: bool) -> Res
     Ok(())
 }
 
-/// The summary lines for the attenuation at the report's frequencies.
-pub fn attenuation_lines(open: &[Point], closed: &[Point], stiffer: &[Point]) -> String {
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "transmissibility, closed loop (largest singular value), against the g-LIMIT goal:"
-    );
-    for f in [0.01, 0.1, 1.0, 10.0] {
-        let nearest = |pts: &[Point]| {
-            pts.iter()
-                .min_by(|a, b| (a.hz / f).ln().abs().total_cmp(&(b.hz / f).ln().abs()))
-                .cloned()
-        };
-        if let (Some(p), Some(o), Some(k)) = (nearest(closed), nearest(open), nearest(stiffer)) {
-            let (t, g) = (db(p.max_sv), db(goal(p.hz)));
-            let verdict = if t <= g { "meets" } else { "misses" };
-            let _ = writeln!(
-                out,
-                "  {:>6} Hz: {t:7.1} dB   goal {g:6.1} dB   margin {:5.1} dB ({verdict});   open loop {:6.1} dB;   umbilicals +20 %: {:6.1} dB",
-                f,
-                g - t,
-                db(o.max_sv),
-                db(k.max_sv)
-            );
-        }
-    }
-    out
-}
-
-/// Loads a spec for the analysis.
-pub fn analysis(spec: &glimit::spec::Spec, config: glimit::Config) -> Result<Analysis, Error> {
+/// Loads a spec for the analysis: the model, the truth model, and the controller (the design
+/// over the declared set, or `[control]`).
+/// With `loops_open`, only the open-loop case is to run: no controller is designed.
+pub fn analysis(
+    spec: &glimit::spec::Spec,
+    config: glimit::Config,
+    loops_open: bool,
+) -> Result<Analysis, Error> {
     let reference = Reference::new(config.clone())?;
-    let mut stiffer = config.clone();
-    for u in &mut stiffer.umbilicals {
-        u.stiffness *= 1.2;
-    }
+    let ranges = Ranges::from_spec(spec);
+    let chosen = if loops_open {
+        crate::robust::Chosen {
+            gains: Gains::default(),
+            source: crate::robust::Source::None,
+        }
+    } else {
+        crate::robust::controller(spec, &config, &ranges)?
+    };
     Ok(Analysis {
         matrices: Matrices::from_reference(&reference),
         truth: TruthModel::new(config)?,
-        gains: Gains::from_spec(spec),
-        stiffer: Matrices::from_reference(&Reference::new(stiffer)?),
+        gains: chosen.gains,
+        chosen,
+        ranges,
     })
+}
+
+/// The robustness assessment of the analysis' controller.
+pub fn assessment(
+    a: &Analysis,
+    config: &glimit::Config,
+    draws: usize,
+    seed: u64,
+) -> Result<Assessment, Error> {
+    let set = UncertaintySet::new(a.ranges, config.umbilical_count(), config.module_count());
+    Ok(glimit::analysis::robust::assess(
+        config, &set, &a.gains, draws, seed,
+    )?)
 }

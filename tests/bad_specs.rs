@@ -75,7 +75,7 @@ fn a_missing_file_is_an_error_not_a_panic() {
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert!(
-        stderr.starts_with("error: no/such/spec.toml:1:1: cannot read the spec:"),
+        stderr.starts_with("error: no/such/spec.toml: cannot read the spec:"),
         "{stderr}"
     );
 }

@@ -196,15 +196,21 @@ fn report_writes_every_file_and_a_summary() {
         "specs/glimit.toml",
         "--out",
         dir.to_str().unwrap(),
+        "--draws",
+        "500",
     ]);
     for line in [
+        "controller (designed by glimit, robust over the set):",
         "open-loop modes:",
         "case 1: linear vs nonlinear",
         "case 3: linear vs nonlinear",
         "settles (2%)",
-        "0.01 Hz:",
-        "10 Hz:",
-        "(stable)",
+        "0.01 Hz: nominal",
+        "10 Hz: nominal",
+        "nominal closed loop: stable",
+        "Monte Carlo (exact plants, 500 draws, seed 1): 500 stable",
+        "robust stability: robust over the declared set",
+        "verdict: ",
     ] {
         assert!(out.contains(line), "summary lacks `{line}`:\n{out}");
     }
@@ -218,6 +224,8 @@ fn report_writes_every_file_and_a_summary() {
         "transmissibility.csv",
         "transmissibility.svg",
         "direct.svg",
+        "mu.csv",
+        "controller.json",
     ] {
         let meta = std::fs::metadata(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
         assert!(meta.len() > 100, "{file} is empty");
@@ -244,9 +252,17 @@ fn simulate_and_freq_run_alone() {
         out.contains("case 2: linear vs nonlinear") && !out.contains("case 1"),
         "{out}"
     );
-    let out = run(&["freq", "specs/quad.toml", "--out", dir.to_str().unwrap()]);
+    let out = run(&[
+        "freq",
+        "specs/quad.toml",
+        "--out",
+        dir.to_str().unwrap(),
+        "--draws",
+        "200",
+    ]);
     assert!(
-        out.contains("transmissibility, closed loop") && !out.contains("case"),
+        out.contains("transmissibility, base to platform acceleration at the worst")
+            && !out.contains("case"),
         "{out}"
     );
     std::fs::remove_dir_all(&dir).ok();

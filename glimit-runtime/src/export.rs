@@ -228,3 +228,97 @@ fn write_matrix(out: &mut String, name: &str, m: &DMatrix<f64>) {
     }
     let _ = writeln!(out, "];");
 }
+
+/// The controller of a robustness assessment as JSON, so that anyone can rebuild the closed
+/// loop: its state space with the sign convention, the gains, the uncertainty set, mu's peak,
+/// the sweeps and the travel budget.
+///
+/// `x_c' = Ac x_c + Bc y_s`, `u = Cc x_c + Dc y_s`, `y_s = [dP (2N); A (2N)]` ordered as the
+/// rows of the contract's `c_sensor`, `u = [F_1x F_1z F_2x F_2z ...]` as the columns of `b2`;
+/// the loop is closed by substituting `u` into the plant: no further sign.
+pub fn controller_json(a: &crate::analysis::robust::Assessment, name: &str) -> String {
+    use crate::analysis::robust::Points;
+    let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
+        m.row_iter().map(|r| r.iter().copied().collect()).collect()
+    };
+    let k = &a.controller;
+    let n = k.cc.nrows() / 2;
+    let sweep = |s: &crate::analysis::robust::Sweep| {
+        serde_json::json!({
+            "points": match s.points {
+                Points::Vertices => serde_json::json!("vertices"),
+                Points::MonteCarlo { seed } => serde_json::json!({"monte_carlo": {"seed": seed}}),
+            },
+            "count": s.count,
+            "stable": s.stable,
+            "worst_largest_real_part": finite_or_null(s.worst_abscissa),
+            "worst_point": s.worst,
+        })
+    };
+    let set: Vec<serde_json::Value> = a
+        .set
+        .parameters
+        .iter()
+        .zip(&a.set.bounds)
+        .zip(&a.blocks)
+        .map(|((p, b), r)| {
+            serde_json::json!({"name": p.key(), "lower": b[0], "upper": b[1], "nominal": p.nominal(), "unit": p.unit(), "lft_block_size": r})
+        })
+        .collect();
+    let travel = match &a.travel {
+        Ok(t) => serde_json::json!({
+            "accelerometer_bias_1ug_m": t.bias.peak,
+            "base_step_1ug_m": t.base.peak,
+            "limit_m": a.set.ranges.travel_limit,
+        }),
+        Err(e) => serde_json::json!({"error": alloc::string::ToString::to_string(e)}),
+    };
+    let value = serde_json::json!({
+        "spec": name,
+        "convention": "x_c' = Ac x_c + Bc y_s; u = Cc x_c + Dc y_s; y_s = [position sensors (2N); accelerometers (2N)] in the order of c_sensor's rows; u = [F_1x F_1z ...] in the order of b2's columns; SI units (m, m/s^2, N)",
+        "states": "[v (6): leaky integral of the inertial acceleration; z (6): integral of the relative position], rigid-body coordinates x y z theta_x theta_y theta_z",
+        "inputs": position_names(n).into_iter().chain(accel_names(n)).collect::<Vec<_>>(),
+        "outputs": control_names(n),
+        "ac": rows(&k.ac),
+        "bc": rows(&k.bc),
+        "cc": rows(&k.cc),
+        "dc": rows(&k.dc),
+        "gains": {
+            "position_hz": a.gains.position_hz,
+            "acceleration_hz": a.gains.acceleration_hz,
+            "leak_hz": a.gains.leak_hz,
+            "cancellation": a.gains.cancellation,
+        },
+        "uncertainty_set": set,
+        "nominal_largest_real_part": finite_or_null(a.nominal_abscissa),
+        "mu": a.mu.as_ref().map(|m| serde_json::json!({
+            "bound": "complex full blocks, one per parameter (covers the real set)",
+            "peak_upper": m.peak_upper,
+            "peak_lower": m.peak_lower,
+            "peak_hz": m.peak_hz,
+            "robust_stability_margin": m.margin(),
+        })),
+        "vertices": a.vertices.as_ref().map(sweep),
+        "monte_carlo": sweep(&a.monte_carlo),
+        "travel": travel,
+        "margins": a.margins.iter().map(|m| serde_json::json!({
+            "channel": control_names(n).get(m.channel),
+            "gain_up": finite_or_null(m.gain_up.0),
+            "gain_down": finite_or_null(m.gain_down.0),
+            "phase_deg": finite_or_null(m.phase.0),
+            "phase_crossover_hz": finite_or_null(m.phase.1),
+            "delay_s": finite_or_null(m.delay),
+            "disk": finite_or_null(m.disk),
+        })).collect::<Vec<_>>(),
+        "robustly_stable": a.robustly_stable(),
+    });
+    serde_json::to_string_pretty(&value).unwrap_or_default()
+}
+
+fn finite_or_null(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        serde_json::json!(x)
+    } else {
+        serde_json::Value::Null
+    }
+}

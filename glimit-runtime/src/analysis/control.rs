@@ -39,30 +39,37 @@ pub struct Gains {
     pub acceleration_hz: f64,
     /// f_leak (Hz): corner of the leaky integrator of the acceleration loop.
     pub leak_hz: f64,
+    /// kappa: the fraction of the modelled umbilical stiffness `M_X^-1 K_X` the position
+    /// loop cancels (0 = none, 1 = all of it).
+    pub cancellation: f64,
 }
 
 impl Default for Gains {
-    /// g-LIMIT-like: the isolation corner at 0.008 Hz (the goal's 0.01 Hz with a margin), a
-    /// 1 Hz acceleration loop, a 0.1 mHz leak.
+    /// The hand-tuned g-LIMIT-like gains of the TM's section 5 runs: the isolation corner at
+    /// 0.008 Hz (the goal's 0.01 Hz with a margin), a 1 Hz acceleration loop, a 0.1 mHz leak
+    /// and full stiffness cancellation. Tuned to the nominal model and not robust to softer
+    /// umbilicals; the analysis' default controller is the robust design of
+    /// `analysis::robust::design` (feature `std`).
     fn default() -> Self {
         Gains {
             position_hz: 0.008,
             acceleration_hz: 1.0,
             leak_hz: 1e-4,
+            cancellation: 1.0,
         }
     }
 }
 
 #[cfg(feature = "spec")]
 impl Gains {
-    /// The gains of a spec's `[control]` table, with [`Gains::default`] for what it omits.
-    pub fn from_spec(spec: &crate::spec::Spec) -> Gains {
-        let d = Gains::default();
+    /// The gains of a spec's `[control]` table, with `base` for what it omits.
+    pub fn from_spec(spec: &crate::spec::Spec, base: Gains) -> Gains {
         let c = spec.control.unwrap_or_default();
         Gains {
-            position_hz: c.position_hz.unwrap_or(d.position_hz),
-            acceleration_hz: c.acceleration_hz.unwrap_or(d.acceleration_hz),
-            leak_hz: c.leak_hz.unwrap_or(d.leak_hz),
+            position_hz: c.position_hz.unwrap_or(base.position_hz),
+            acceleration_hz: c.acceleration_hz.unwrap_or(base.acceleration_hz),
+            leak_hz: c.leak_hz.unwrap_or(base.leak_hz),
+            cancellation: c.cancellation.unwrap_or(base.cancellation),
         }
     }
 }
@@ -109,7 +116,12 @@ pub struct Controller {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum ControlError {
     /// Fewer than three modules: 2N < 6 actuators cannot command six DOF.
-    #[error("{0} modules give {n} actuator inputs, fewer than the 6 DOF", n = 2 * .0)]
+    #[error(
+        "{0} module{s} give{v} {n} actuator inputs, fewer than the 6 DOF",
+        s = if *.0 == 1 { "" } else { "s" },
+        v = if *.0 == 1 { "s" } else { "" },
+        n = 2 * .0
+    )]
     TooFewActuators(usize),
     /// A sensor or actuator map is rank-deficient.
     #[error("the {0} map is rank-deficient: the six DOF cannot be resolved")]
@@ -171,7 +183,7 @@ impl Controller {
         }
         let mut cmd_x = DMatrix::<f64>::identity(6, 6) * -kp;
         if loops.position {
-            cmd_x += &m.minv_k;
+            cmd_x += &m.minv_k * gains.cancellation;
         }
         let mut cmd_sensors = DMatrix::zeros(6, ns);
         cmd_sensors

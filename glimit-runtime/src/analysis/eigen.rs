@@ -23,7 +23,68 @@ pub enum EigenError {
     NotSquare(usize, usize),
 }
 
-/// The eigenvalues of a square real matrix (in no particular order).
+/// The convergence thresholds tried in turn: nalgebra's QR iteration at machine precision
+/// occasionally stalls on a balanced matrix with a defective (rigid-body) eigenvalue; a
+/// slightly looser threshold then converges, still far below the eigenvalues' own
+/// sensitivity there.
+const THRESHOLDS: [f64; 4] = [f64::EPSILON, 1e-14, 1e-12, 1e-10];
+
+/// The largest factor one balancing step applies to a row or column.
+const MAX_BALANCE: f64 = 18_446_744_073_709_551_616.0; // 2^64
+
+/// Parlett-Reinsch balancing: `D^-1 A D` with `D` diagonal powers of two (so exactly
+/// similar, eigenvalues unchanged) making each row and column of comparable norm, which the
+/// closed loops need (their states span seconds to hours).
+pub fn balance(a: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = a.nrows();
+    let mut b = a.clone();
+    for _ in 0..100 {
+        let mut converged = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += b[(j, i)].abs();
+                    r += b[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            // Scale factors stay within 2^-64..2^64 (a nearly decoupled row or column must
+            // not drive them to overflow).
+            let (mut f, s) = (1.0f64, c + r);
+            while c < r / 2.0 && f < MAX_BALANCE {
+                c *= 2.0;
+                r /= 2.0;
+                f *= 2.0;
+            }
+            while c >= r * 2.0 && f > 1.0 / MAX_BALANCE {
+                c /= 2.0;
+                r *= 2.0;
+                f /= 2.0;
+            }
+            if (c + r) < 0.95 * s {
+                converged = false;
+                for j in 0..n {
+                    b[(i, j)] /= f;
+                    b[(j, i)] *= f;
+                }
+            }
+        }
+        if converged {
+            break;
+        }
+    }
+    if b.iter().all(|x| x.is_finite()) {
+        b
+    } else {
+        a.clone()
+    }
+}
+
+/// The eigenvalues of a square real matrix (in no particular order): balanced, then the real
+/// Schur form with an iteration cap (see `THRESHOLDS` for the retries).
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, EigenError> {
     if !a.is_square() {
         return Err(EigenError::NotSquare(a.nrows(), a.ncols()));
@@ -31,13 +92,20 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, EigenError> {
     if !a.iter().all(|x| x.is_finite()) {
         return Err(EigenError::NonFinite);
     }
-    let schur =
-        Schur::try_new(a.clone(), f64::EPSILON, MAX_ITERATIONS).ok_or(EigenError::NoConvergence)?;
-    let eig = schur.complex_eigenvalues();
-    if !eig.iter().all(|l| l.re.is_finite() && l.im.is_finite()) {
-        return Err(EigenError::NonFinite);
+    // Balanced first, then as given, each at the thresholds in turn; an attempt whose
+    // eigenvalues are not all finite counts as not converged.
+    let b = balance(a);
+    for m in [&b, a] {
+        for eps in THRESHOLDS {
+            if let Some(schur) = Schur::try_new(m.clone(), eps, MAX_ITERATIONS) {
+                let eig = schur.complex_eigenvalues();
+                if eig.iter().all(|l| l.re.is_finite() && l.im.is_finite()) {
+                    return Ok(eig.iter().copied().collect());
+                }
+            }
+        }
     }
-    Ok(eig.iter().copied().collect())
+    Err(EigenError::NoConvergence)
 }
 
 /// The largest real part of a set of eigenvalues (the spectral abscissa); `-inf` for none.
@@ -57,6 +125,26 @@ mod tests {
         assert!((eig[0] - Complex::new(0.0, -2.0)).norm() < 1e-12);
         assert!((eig[1] - Complex::new(0.0, 2.0)).norm() < 1e-12);
         assert_eq!(spectral_abscissa(&eig), eig[0].re.max(eig[1].re));
+    }
+
+    #[test]
+    fn balancing_keeps_the_eigenvalues_and_never_overflows() {
+        let mut a =
+            DMatrix::from_row_slice(3, 3, &[1.0, 1e6, 0.0, 1e-6, 2.0, 1e-300, 0.0, 1e300, 3.0]);
+        let b = balance(&a);
+        assert!(b.iter().all(|x| x.is_finite()));
+        let mut e: Vec<f64> = eigenvalues(&a).unwrap().iter().map(|l| l.re).collect();
+        e.sort_by(f64::total_cmp);
+        // Diagonally similar to the symmetric [[1, 1, 0], [1, 2, 1], [0, 1, 3]], whose
+        // eigenvalues are 2 and 2 +- sqrt(3) (unbalanced, the QR iteration misses them).
+        let r3 = 3f64.sqrt();
+        let d = [2.0 - r3, 2.0, 2.0 + r3];
+        for (x, y) in e.iter().zip(&d) {
+            assert!((x - y).abs() < 1e-6 * y.abs().max(1.0), "{e:?} vs {d:?}");
+        }
+        // A row of zeros (a dead actuator's column, say) is left alone.
+        a.row_mut(1).fill(0.0);
+        assert!(eigenvalues(&a).is_ok());
     }
 
     #[test]

@@ -85,3 +85,389 @@ pub fn goal(hz: f64) -> f64 {
 pub fn db(x: f64) -> f64 {
     20.0 * libm::log10(x)
 }
+
+/// A state-space system `(A, B, C, D)` reduced once to upper Hessenberg form
+/// (`A = Q H Q^T`), so that each frequency costs one O(n^2) Hessenberg solve instead of a
+/// dense LU: the Monte Carlo evaluates thousands of responses per plant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hessenberg {
+    h: DMatrix<f64>,
+    b: DMatrix<f64>,
+    c: DMatrix<f64>,
+    d: DMatrix<f64>,
+}
+
+impl Hessenberg {
+    /// Reduces `(A, B, C, D)`.
+    pub fn new(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>, d: &DMatrix<f64>) -> Self {
+        let (q, h) = a.clone().hessenberg().unpack();
+        Hessenberg {
+            b: q.transpose() * b,
+            c: c * &q,
+            h,
+            d: d.clone(),
+        }
+    }
+
+    /// `C (j w I - A)^-1 B + D` at `hz`, or `None` where `j w` is (numerically) an eigenvalue
+    /// or the result is not finite.
+    pub fn at(&self, hz: f64) -> Option<DMatrix<Complex<f64>>> {
+        let n = self.h.nrows();
+        let k = self.b.ncols();
+        let jw = Complex::new(0.0, core::f64::consts::TAU * hz);
+        // Row-major working copies: m = j w I - H (upper Hessenberg), x = B.
+        let mut m: Vec<Complex<f64>> = Vec::with_capacity(n * n);
+        for i in 0..n {
+            for j in 0..n {
+                let d = if i == j { jw } else { Complex::new(0.0, 0.0) };
+                m.push(d - self.h[(i, j)]);
+            }
+        }
+        let mut x: Vec<Complex<f64>> = Vec::with_capacity(n * k);
+        for i in 0..n {
+            for j in 0..k {
+                x.push(Complex::new(self.b[(i, j)], 0.0));
+            }
+        }
+        let scale = m.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        // Gaussian elimination of an upper Hessenberg matrix: one sub-diagonal entry per
+        // column, partial pivoting between rows k and k + 1.
+        for r in 0..n.saturating_sub(1) {
+            if m[(r + 1) * n + r].norm() > m[r * n + r].norm() {
+                for j in r..n {
+                    m.swap(r * n + j, (r + 1) * n + j);
+                }
+                for j in 0..k {
+                    x.swap(r * k + j, (r + 1) * k + j);
+                }
+            }
+            let pivot = m[r * n + r];
+            if pivot.norm().is_nan() || pivot.norm() <= 1e-14 * scale {
+                return None;
+            }
+            let f = m[(r + 1) * n + r] / pivot;
+            if f.norm() != 0.0 {
+                for j in r..n {
+                    let v = m[r * n + j];
+                    m[(r + 1) * n + j] -= f * v;
+                }
+                for j in 0..k {
+                    let v = x[r * k + j];
+                    x[(r + 1) * k + j] -= f * v;
+                }
+            }
+        }
+        for i in (0..n).rev() {
+            let pivot = m[i * n + i];
+            if pivot.norm().is_nan() || pivot.norm() <= 1e-14 * scale {
+                return None;
+            }
+            let inv = Complex::new(1.0, 0.0) / pivot;
+            for j in 0..k {
+                let mut acc = x[i * k + j];
+                for l in i + 1..n {
+                    acc -= m[i * n + l] * x[l * k + j];
+                }
+                x[i * k + j] = acc * inv;
+            }
+        }
+        let p = self.c.nrows();
+        let g = DMatrix::from_fn(p, k, |i, j| {
+            let mut acc = Complex::new(self.d[(i, j)], 0.0);
+            for l in 0..n {
+                acc += x[l * k + j] * self.c[(i, l)];
+            }
+            acc
+        });
+        g.iter()
+            .all(|z| z.re.is_finite() && z.im.is_finite())
+            .then_some(g)
+    }
+}
+
+/// The largest singular value of a complex 3x3 block, as the square root of the largest
+/// eigenvalue of the Hermitian `G^H G`, by the closed-form (trigonometric) solution of its
+/// characteristic cubic: no iteration, so the Monte Carlo's 10^6 of them stay cheap.
+pub fn max_sv3(g: &nalgebra::Matrix3<Complex<f64>>) -> f64 {
+    let h = g.adjoint() * g;
+    let (h00, h11, h22) = (h[(0, 0)].re, h[(1, 1)].re, h[(2, 2)].re);
+    let p1 = h[(0, 1)].norm_sqr() + h[(0, 2)].norm_sqr() + h[(1, 2)].norm_sqr();
+    let q = (h00 + h11 + h22) / 3.0;
+    let p2 = (h00 - q).powi(2) + (h11 - q).powi(2) + (h22 - q).powi(2) + 2.0 * p1;
+    if p2.is_nan() || p2 <= 1e-30 * q * q {
+        // A multiple of the identity (or zero).
+        return libm::sqrt(q.max(0.0));
+    }
+    let p = libm::sqrt(p2 / 6.0);
+    let b =
+        (h - nalgebra::Matrix3::from_diagonal_element(Complex::new(q, 0.0))) / Complex::new(p, 0.0);
+    let r = (0.5 * b.determinant().re).clamp(-1.0, 1.0);
+    let phi = libm::acos(r) / 3.0;
+    libm::sqrt((q + 2.0 * p * libm::cos(phi)).max(0.0))
+}
+
+/// A point of the platform whose acceleration the transmissibility is evaluated at.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Site {
+    /// `centre of mass`, `accelerometer 2`, ...
+    pub name: alloc::string::String,
+    /// Its position (m), platform coordinates.
+    pub r: nalgebra::Vector3<f64>,
+}
+
+/// The centre of mass and every accelerometer point of a configuration.
+pub fn sites(config: &crate::config::Config) -> Vec<Site> {
+    let mut out = alloc::vec![Site {
+        name: "centre of mass".into(),
+        r: config.body.cm,
+    }];
+    for (m, module) in config.modules.iter().enumerate() {
+        out.push(Site {
+            name: alloc::format!("accelerometer {}", m + 1),
+            r: module.accelerometer,
+        });
+    }
+    out
+}
+
+/// Base acceleration to the inertial acceleration of the platform at sites, for one closed
+/// loop: `T_r = [I, -r~] G`, `G` the closed loop's 6x3 response from `R0''` to the
+/// platform's translational and angular acceleration (small rotations: `a_r = a_o + alpha x r`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SiteResponse {
+    system: Hessenberg,
+}
+
+impl SiteResponse {
+    /// For the closed loop `cl` and the sites `sites`.
+    pub fn new(cl: &ClosedLoop, sites: &[Site]) -> SiteResponse {
+        let k = sites.len();
+        let mut map = DMatrix::zeros(3 * k, 6);
+        for (s, site) in sites.iter().enumerate() {
+            let mut p = map.view_mut((3 * s, 0), (3, 6));
+            p.view_mut((0, 0), (3, 3)).fill_with_identity();
+            p.view_mut((0, 3), (3, 3))
+                .copy_from(&(-crate::skew::skew(&site.r)));
+        }
+        let b = cl.b.columns(0, 3).into_owned();
+        let c = &map * &cl.c_accel;
+        let d = &map * cl.d_accel.columns(0, 3);
+        SiteResponse {
+            system: Hessenberg::new(&cl.a, &b, &c, &d),
+        }
+    }
+
+    /// The largest singular value of the 3x3 transmissibility at each site, at `hz`; `None`
+    /// at a pole on the imaginary axis.
+    pub fn at(&self, hz: f64) -> Option<Vec<f64>> {
+        let g = self.system.at(hz)?;
+        Some(
+            (0..g.nrows() / 3)
+                .map(|s| max_sv3(&g.fixed_view::<3, 3>(3 * s, 0).into_owned()))
+                .collect(),
+        )
+    }
+
+    /// The worst site's largest singular value at each frequency of `grid`; `inf` at a pole
+    /// on the imaginary axis (an undamped resonance).
+    pub fn worst(&self, grid: &[f64]) -> Vec<f64> {
+        grid.iter()
+            .map(|&f| {
+                self.at(f)
+                    .map_or(f64::INFINITY, |v| v.into_iter().fold(0.0, f64::max))
+            })
+            .collect()
+    }
+}
+
+/// The natural frequency (Hz) and damping ratio of every lightly damped complex pair among
+/// `eigenvalues` (one per pair, `zeta < 0.7`).
+pub fn resonances(eigenvalues: &[Complex<f64>]) -> Vec<(f64, f64)> {
+    eigenvalues
+        .iter()
+        .filter(|l| l.im > 0.0 && l.norm() > 0.0)
+        .map(|l| (l.norm() / core::f64::consts::TAU, -l.re / l.norm()))
+        .filter(|(_, z)| *z < 0.7)
+        .collect()
+}
+
+/// The offsets (in units of `zeta f_n`) placed around each resonance by [`refined_grid`]:
+/// a quarter of the half-power bandwidth apart near the peak, so that a single mode's peak
+/// is sampled within 0.07 dB.
+const AROUND_MODE: [f64; 13] = [
+    -4.0, -2.0, -1.0, -0.5, -0.25, -0.125, 0.0, 0.125, 0.25, 0.5, 1.0, 2.0, 4.0,
+];
+
+/// A logarithmic grid from `lo` to `hi` Hz with `n_per_decade` points, plus points around
+/// each resonance `(f_n, zeta)` that lies in the range.
+pub fn refined_grid(lo: f64, hi: f64, n_per_decade: usize, resonances: &[(f64, f64)]) -> Vec<f64> {
+    let mut grid = log_grid(lo, hi, n_per_decade);
+    for &(fn_hz, zeta) in resonances {
+        let zeta = zeta.max(1e-6);
+        // The peak of a lightly damped mode sits at f_n sqrt(1 - 2 zeta^2).
+        let peak = fn_hz * libm::sqrt((1.0 - 2.0 * zeta * zeta).max(0.0));
+        for centre in [fn_hz, peak] {
+            for k in AROUND_MODE {
+                let f = centre * (1.0 + k * zeta);
+                if f >= lo && f <= hi && f.is_finite() {
+                    grid.push(f);
+                }
+            }
+        }
+    }
+    grid.sort_by(f64::total_cmp);
+    grid.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs());
+    grid
+}
+
+/// The peak of a curve sampled on `grid`, refined between the neighbours of its largest
+/// sample by golden-section search on `log f` (60 iterations: to rounding), `value(f)` the
+/// curve. Returns `(f, value)`; `None` for an empty grid or a non-finite maximum.
+pub fn refine_peak(
+    grid: &[f64],
+    samples: &[f64],
+    value: &dyn Fn(f64) -> Option<f64>,
+) -> Option<(f64, f64)> {
+    let (i, &best) = samples
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.is_finite())
+        .max_by(|a, b| a.1.total_cmp(b.1))?;
+    let lo = libm::log(grid[i.saturating_sub(1)].max(f64::MIN_POSITIVE));
+    let hi = libm::log(grid[(i + 1).min(grid.len() - 1)].max(f64::MIN_POSITIVE));
+    let f = |x: f64| {
+        value(libm::exp(x))
+            .filter(|v| v.is_finite())
+            .unwrap_or(f64::NEG_INFINITY)
+    };
+    let r = 0.5 * (libm::sqrt(5.0) - 1.0);
+    let (mut a, mut b) = (lo, hi);
+    let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..60 {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - r * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + r * (b - a);
+            fd = f(d);
+        }
+    }
+    let (x, v) = if fc > fd { (c, fc) } else { (d, fd) };
+    if v > best {
+        Some((libm::exp(x), v))
+    } else {
+        Some((grid[i], best))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Matrix3;
+
+    /// A deterministic complex 3x3 from a seed (an LCG: no rand needed here).
+    fn sample(seed: u64) -> Matrix3<Complex<f64>> {
+        let mut s = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let mut next = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        Matrix3::from_fn(|_, _| Complex::new(next(), next()))
+    }
+
+    #[test]
+    fn closed_form_max_singular_value_matches_the_svd() {
+        for seed in 0..2000 {
+            let mut g = sample(seed);
+            if seed % 7 == 0 {
+                // Rank one, and a repeated largest singular value.
+                g = g.column(0) * g.row(1);
+            }
+            if seed % 11 == 0 {
+                g = Matrix3::identity() * Complex::new(0.3, -0.4);
+            }
+            let svd = DMatrix::from_iterator(3, 3, g.iter().copied())
+                .singular_values()
+                .max();
+            let ours = max_sv3(&g);
+            assert!(
+                (ours - svd).abs() <= 1e-12 * svd.max(1e-300),
+                "{seed}: {ours} vs {svd}"
+            );
+        }
+        assert_eq!(max_sv3(&Matrix3::zeros()), 0.0);
+    }
+
+    #[test]
+    fn hessenberg_response_matches_the_dense_solve() {
+        // A lightly damped 4-state system, 2 inputs, 3 outputs.
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.0, 0.0, 1.0, 0.0, //
+                0.0, 0.0, 0.0, 1.0, //
+                -3.0, 1.0, -0.02, 0.01, //
+                1.0, -2.0, 0.01, -0.03,
+            ],
+        );
+        let b = DMatrix::from_row_slice(4, 2, &[0.0, 0.0, 0.0, 0.0, 1.0, 0.5, -0.2, 1.0]);
+        let c = DMatrix::from_row_slice(
+            3,
+            4,
+            &[1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.3, 0.0, 1.0, 0.0],
+        );
+        let d = DMatrix::from_row_slice(3, 2, &[0.0, 0.0, 0.0, 0.1, 0.0, 0.0]);
+        let h = Hessenberg::new(&a, &b, &c, &d);
+        for hz in [0.0, 1e-3, 0.1, 0.2251, 0.29, 1.0, 30.0] {
+            let jw = Complex::new(0.0, core::f64::consts::TAU * hz);
+            let m = DMatrix::<Complex<f64>>::identity(4, 4) * jw - a.map(|x| Complex::new(x, 0.0));
+            let dense = c.map(|x| Complex::new(x, 0.0))
+                * m.lu().solve(&b.map(|x| Complex::new(x, 0.0))).unwrap()
+                + d.map(|x| Complex::new(x, 0.0));
+            let ours = h.at(hz).unwrap();
+            let err = (ours - &dense).iter().map(|z| z.norm()).fold(0.0, f64::max);
+            let size = dense.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            assert!(err <= 1e-12 * size, "{hz} Hz: {err:e} of {size:e}");
+        }
+    }
+
+    #[test]
+    fn refined_grid_resolves_a_lightly_damped_peak() {
+        // |H| = 1 / |1 - r^2 + 2 j zeta r| peaks at r = sqrt(1 - 2 zeta^2), |H| = 1/(2 zeta sqrt(1-zeta^2)).
+        for (fn_hz, zeta) in [(0.1423, 0.004), (1.7, 0.02), (0.031, 0.15)] {
+            let grid = refined_grid(1e-3, 1e2, 20, &[(fn_hz, zeta)]);
+            let h = |f: f64| {
+                let r = f / fn_hz;
+                1.0 / Complex::new(1.0 - r * r, 2.0 * zeta * r).norm()
+            };
+            let sampled = grid.iter().map(|f| h(*f)).fold(0.0, f64::max);
+            let exact = 1.0 / (2.0 * zeta * libm::sqrt(1.0 - zeta * zeta));
+            assert!(
+                db(exact) - db(sampled) < 0.1,
+                "{fn_hz} Hz, zeta {zeta}: {} dB low",
+                db(exact) - db(sampled)
+            );
+            let plain = log_grid(1e-3, 1e2, 20)
+                .iter()
+                .map(|f| h(*f))
+                .fold(0.0, f64::max);
+            // The plain grid alone would miss it (the test could fail).
+            assert!(db(exact) - db(plain) > 0.1 || zeta > 0.1);
+            let samples: Vec<f64> = grid.iter().map(|f| h(*f)).collect();
+            let (f, v) = refine_peak(&grid, &samples, &|f| Some(h(f))).unwrap();
+            assert!((db(exact) - db(v)).abs() < 1e-6, "{f} {v} vs {exact}");
+        }
+    }
+}

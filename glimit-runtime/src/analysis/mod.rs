@@ -1,6 +1,8 @@
 //! The analysis around the model: the g-LIMIT controllers and their closed loop
 //! ([`control`]), zero-order-hold discretization ([`discrete`], `no_std`), the TM's section 5
-//! simulations ([`simulate`]), frequency responses ([`freq`]) and modes ([`modes`]).
+//! simulations ([`simulate`]), frequency responses ([`freq`]), modes ([`modes`]), bounded-time
+//! eigenvalues ([`eigen`]) and robustness over the declared uncertainty set (`robust`, with
+//! `std`).
 
 pub mod discrete;
 
@@ -12,5 +14,7 @@ pub mod eigen;
 pub mod freq;
 #[cfg(feature = "alloc")]
 pub mod modes;
+#[cfg(feature = "std")]
+pub mod robust;
 #[cfg(feature = "alloc")]
 pub mod simulate;

@@ -121,6 +121,9 @@ impl Case {
 }
 
 /// The outputs of a simulation: times and the sensor outputs y_s = [dP; A] (4N).
+///
+/// A simulation that diverges (a state or an output that is no longer finite) stops there:
+/// the trace holds the finite times only, and `diverged_at` the first time that was not.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trace {
     /// t (s).
@@ -129,6 +132,34 @@ pub struct Trace {
     pub sensors: DMatrix<f64>,
     /// The rigid-body displacement X at each time (rows: times; 6 columns).
     pub displacement: DMatrix<f64>,
+    /// The first time (s) at which the state or the outputs were not finite, if any: the
+    /// trace ends just before it.
+    pub diverged_at: Option<f64>,
+}
+
+impl Trace {
+    /// The first `rows` rows of the trace.
+    fn truncate(&mut self, rows: usize) {
+        if rows < self.sensors.nrows() {
+            self.time.truncate(rows);
+            self.sensors = self.sensors.rows(0, rows).into_owned();
+            self.displacement = self.displacement.rows(0, rows).into_owned();
+        }
+    }
+}
+
+/// The largest |x|, NaN if any x is NaN (`amax` and `f64::max` drop NaN).
+fn amax_nan<'a>(xs: impl IntoIterator<Item = &'a f64>) -> f64 {
+    xs.into_iter().fold(0.0f64, |a, x| max_nan(a, x.abs()))
+}
+
+/// max(a, b), NaN if either is.
+fn max_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
 }
 
 /// A case run on both models.
@@ -143,20 +174,40 @@ pub struct Comparison {
 }
 
 impl Comparison {
+    /// The first time either model diverged ([`Trace::diverged_at`]), if one did.
+    pub fn diverged_at(&self) -> Option<f64> {
+        match (self.linear.diverged_at, self.truth.diverged_at) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+
     /// Per sensor output: max over time of |linear - truth|, relative to the full scale of
     /// its sensor group (the largest |truth| of all position sensors, or of all
     /// accelerometers), so that an output that stays near zero is not divided by ~0.
+    ///
+    /// NaN for every output when either model diverged, and wherever a value is NaN: a
+    /// non-finite difference is never reported as a small one.
     pub fn worst_relative(&self) -> Vec<f64> {
         let ns = self.linear.sensors.ncols();
+        if self.diverged_at().is_some() || self.linear.time.len() != self.truth.time.len() {
+            return alloc::vec![f64::NAN; ns];
+        }
         let half = ns / 2;
         let scale = |j: usize| {
             let cols = if j < half { 0..half } else { half..ns };
-            cols.map(|k| self.truth.sensors.column(k).amax())
-                .fold(0.0f64, f64::max)
+            cols.map(|k| amax_nan(self.truth.sensors.column(k).iter()))
+                .fold(0.0f64, max_nan)
         };
         (0..ns)
             .map(|j| {
-                let diff = (self.linear.sensors.column(j) - self.truth.sensors.column(j)).amax();
+                let diff = self
+                    .linear
+                    .sensors
+                    .column(j)
+                    .iter()
+                    .zip(self.truth.sensors.column(j).iter())
+                    .fold(0.0f64, |a, (l, t)| max_nan(a, (l - t).abs()));
                 let s = scale(j);
                 if s > 0.0 { diff / s } else { diff }
             })
@@ -166,6 +217,9 @@ impl Comparison {
     /// The time after which every DOF of the linear response stays within 2% of the largest
     /// initial displacement (translations and rotations each), or `None` if it never does.
     pub fn settling_time(&self) -> Option<f64> {
+        if self.linear.diverged_at.is_some() {
+            return None;
+        }
         let x = &self.linear.displacement;
         let bound = |cols: core::ops::Range<usize>| 0.02 * x.row(0).columns(cols.start, 3).amax();
         let (bt, br) = (bound(0..3), bound(3..6));
@@ -212,6 +266,7 @@ pub fn linear(cl: &ClosedLoop, scenario: &Scenario<'_>) -> Result<Trace, Simulat
     let mut time = Vec::with_capacity(steps + 1);
     let mut sensors = DMatrix::zeros(steps + 1, ns);
     let mut displacement = DMatrix::zeros(steps + 1, 6);
+    let mut diverged_at = None;
     for k in 0..=steps {
         let t = k as f64 * h;
         let w = SMatrix::<f64, 6, 1>::from((scenario.disturbance)(t));
@@ -219,17 +274,29 @@ pub fn linear(cl: &ClosedLoop, scenario: &Scenario<'_>) -> Result<Trace, Simulat
         let xd = DVector::from_column_slice(x.as_slice());
         let wd = DVector::from_column_slice(w.as_slice());
         let y = &cl.c_sensor * &xd + &cl.d_sensor * &wd + &cl.d_sensor_u * &u;
+        if !(finite(x.iter()) && finite(y.iter())) {
+            diverged_at = Some(t);
+            break;
+        }
         sensors.row_mut(k).copy_from(&y.transpose());
         displacement.row_mut(k).copy_from(&x.rows(0, 6).transpose());
         time.push(t);
         let bu = &bd_u * &u;
         x = ad * x + bd_w * w + SMatrix::<f64, 24, 1>::from_column_slice(bu.as_slice());
     }
-    Ok(Trace {
+    let mut trace = Trace {
         time,
         sensors,
         displacement,
-    })
+        diverged_at,
+    };
+    let rows = trace.time.len();
+    trace.truncate(rows);
+    Ok(trace)
+}
+
+fn finite<'a>(mut xs: impl Iterator<Item = &'a f64>) -> bool {
+    xs.all(|x| x.is_finite())
 }
 
 fn feedforward(scenario: &Scenario<'_>, t: f64, nu: usize) -> DVector<f64> {
@@ -254,6 +321,14 @@ struct Full {
 }
 
 impl Full {
+    fn is_finite(&self) -> bool {
+        finite(self.r.iter())
+            && finite(self.q.coords.iter())
+            && finite(self.v.iter())
+            && finite(self.w.iter())
+            && finite(self.xc.iter())
+    }
+
     fn add(&self, d: &Full, h: f64) -> Full {
         Full {
             r: self.r + d.r * h,
@@ -332,15 +407,25 @@ pub fn nonlinear(truth: &TruthModel, k: &Controller, scenario: &Scenario<'_>) ->
         xc: SMatrix::zeros(),
     };
     let lp = TruthLoop { truth, k };
+    let substeps = rk4_substeps(truth, k, h);
     let n = truth.config().module_count();
     let mut time = Vec::with_capacity(steps + 1);
     let mut sensors = DMatrix::zeros(steps + 1, 4 * n);
     let mut displacement = DMatrix::zeros(steps + 1, 6);
+    let mut diverged_at = None;
     for step in 0..=steps {
         let t = step as f64 * h;
+        if !s.is_finite() {
+            diverged_at = Some(t);
+            break;
+        }
         let w = (scenario.disturbance)(t);
         let u_ff = feedforward(scenario, t, 2 * n);
         let (k1, ys) = lp.eval(&s, &w, &u_ff);
+        if !finite(ys.iter()) {
+            diverged_at = Some(t);
+            break;
+        }
         sensors.row_mut(step).copy_from(&ys.transpose());
         let rot = UnitQuaternion::from_quaternion(s.q).scaled_axis();
         displacement
@@ -352,20 +437,61 @@ pub fn nonlinear(truth: &TruthModel, k: &Controller, scenario: &Scenario<'_>) ->
         if step == steps {
             break;
         }
-        let (k2, _) = lp.eval(&s.add(&k1, h / 2.0), &w, &u_ff);
-        let (k3, _) = lp.eval(&s.add(&k2, h / 2.0), &w, &u_ff);
-        let (k4, _) = lp.eval(&s.add(&k3, h), &w, &u_ff);
-        let mut next = s.add(&k1, h / 6.0);
-        next = next.add(&k2, h / 3.0);
-        next = next.add(&k3, h / 3.0);
-        next = next.add(&k4, h / 6.0);
-        next.q = next.q.normalize();
-        s = next;
+        // RK4 substeps of h / substeps, w and u_ff held over the step (zero-order hold).
+        let hs = h / substeps as f64;
+        let mut k1 = k1;
+        for sub in 0..substeps {
+            if sub > 0 {
+                k1 = lp.eval(&s, &w, &u_ff).0;
+            }
+            let (k2, _) = lp.eval(&s.add(&k1, hs / 2.0), &w, &u_ff);
+            let (k3, _) = lp.eval(&s.add(&k2, hs / 2.0), &w, &u_ff);
+            let (k4, _) = lp.eval(&s.add(&k3, hs), &w, &u_ff);
+            let mut next = s.add(&k1, hs / 6.0);
+            next = next.add(&k2, hs / 3.0);
+            next = next.add(&k3, hs / 3.0);
+            next = next.add(&k4, hs / 6.0);
+            next.q = next.q.normalize();
+            s = next;
+        }
     }
-    Trace {
+    let mut trace = Trace {
         time,
         sensors,
         displacement,
+        diverged_at,
+    };
+    let rows = trace.time.len();
+    trace.truncate(rows);
+    trace
+}
+
+/// The RK4 substeps per output step `h` that keep `h_sub * rho <= 1/4`, `rho` the largest
+/// eigenvalue modulus of the closed loop linearized at rest (RK4's local error is then
+/// below 1e-5 of the state per substep, however fast the controller makes the loop); at
+/// least 1, at most 1000.
+pub fn rk4_substeps(truth: &TruthModel, k: &Controller, h: f64) -> usize {
+    let l = truth.linearize(Vector3::zeros());
+    let (n, nc) = (l.a.nrows(), k.ac.nrows());
+    // The loop closed as in ClosedLoop::new (Dc reads the position sensors only, which have
+    // no feedthrough from u).
+    let dc_cs = &k.dc * &l.c_sensor;
+    let mut a = DMatrix::zeros(n + nc, n + nc);
+    a.view_mut((0, 0), (n, n))
+        .copy_from(&(&l.a + &l.b2 * &dc_cs));
+    a.view_mut((0, n), (n, nc)).copy_from(&(&l.b2 * &k.cc));
+    a.view_mut((n, 0), (nc, n))
+        .copy_from(&(&k.bc * (&l.c_sensor + &l.d2_sensor * &dc_cs)));
+    a.view_mut((n, n), (nc, nc))
+        .copy_from(&(&k.ac + &k.bc * &l.d2_sensor * &k.cc));
+    let rho = crate::analysis::eigen::eigenvalues(&a)
+        .map(|e| e.iter().map(|l| l.norm()).fold(0.0, f64::max))
+        .unwrap_or(0.0);
+    let m = libm::ceil(h * rho / 0.25);
+    if m.is_finite() && m >= 1.0 {
+        (m as usize).min(1000)
+    } else {
+        1
     }
 }
 
@@ -390,11 +516,59 @@ pub fn run(
     let k = Controller::design(matrices, gains, case.loops())?;
     let cl = ClosedLoop::new(matrices, &k);
     let scenario = case.scenario();
-    let linear = linear(&cl, &scenario)?;
-    let truth = nonlinear(truth, &k, &scenario);
+    let mut linear = linear(&cl, &scenario)?;
+    let mut truth = nonlinear(truth, &k, &scenario);
+    // Both traces over the times both models reached, so that they stay comparable.
+    let rows = linear.time.len().min(truth.time.len());
+    linear.truncate(rows);
+    truth.truncate(rows);
     Ok(Comparison {
         case,
         linear,
         truth,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 24-state loop x' = 400 x on the first state: e^(400 t) overflows at t ~ 1.8 s.
+    fn exploding() -> ClosedLoop {
+        let mut a = DMatrix::zeros(24, 24);
+        a[(0, 0)] = 400.0;
+        ClosedLoop {
+            a,
+            b: DMatrix::zeros(24, 6),
+            c_sensor: DMatrix::from_fn(4, 24, |i, j| if i == j { 1.0 } else { 0.0 }),
+            d_sensor: DMatrix::zeros(4, 6),
+            c_accel: DMatrix::zeros(6, 24),
+            d_accel: DMatrix::zeros(6, 6),
+            k_x: DMatrix::zeros(2, 24),
+            k_w: DMatrix::zeros(2, 6),
+            b_u: DMatrix::zeros(24, 2),
+            d_sensor_u: DMatrix::zeros(4, 2),
+        }
+    }
+
+    #[test]
+    fn a_diverging_linear_run_stops_at_the_first_non_finite_state() {
+        let mut scenario = Case::DirectForce.scenario();
+        scenario.initial_state[0] = 1.0;
+        let trace = linear(&exploding(), &scenario).unwrap();
+        let t = trace.diverged_at.expect("diverges");
+        // e^(400 t) > f64::MAX once 400 t > 709.8.
+        assert!((1.7..1.9).contains(&t), "{t}");
+        assert_eq!(trace.time.len(), trace.sensors.nrows());
+        assert_eq!(trace.time.len(), trace.displacement.nrows());
+        assert!(trace.sensors.iter().all(|x| x.is_finite()));
+        assert!(*trace.time.last().unwrap() < t);
+    }
+
+    #[test]
+    fn nan_is_not_dropped() {
+        assert!(max_nan(1.0, f64::NAN).is_nan());
+        assert!(amax_nan([1.0, f64::NAN, -3.0].iter()).is_nan());
+        assert_eq!(amax_nan([1.0, -3.0].iter()), 3.0);
+    }
 }

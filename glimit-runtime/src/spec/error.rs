@@ -18,6 +18,18 @@ pub struct Location {
     pub key: String,
 }
 
+impl Location {
+    /// The file as a whole, with no position in it (line and column 0): an error that is
+    /// not in the text, such as a file that cannot be read or is too large.
+    pub fn file() -> Location {
+        Location {
+            line: 0,
+            col: 0,
+            key: String::new(),
+        }
+    }
+}
+
 /// What is wrong.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -82,6 +94,45 @@ pub enum SpecErrorKind {
     /// A NaN or infinite number.
     #[error("the number is not finite")]
     NonFinite,
+    /// A TOML integer beyond the 64-bit range the format reads.
+    #[error(
+        "the integer is out of range (integers must fit in 64 bits, -2^63 ..= 2^63-1; \
+         write a float such as 1e20 for a larger number)"
+    )]
+    IntegerOutOfRange,
+    /// A positive mass too small to invert: a subnormal number, whose reciprocal overflows.
+    #[error(
+        "the mass {0:e} is too small: it is subnormal (below 2.2e-308) and its reciprocal \
+         overflows"
+    )]
+    SubnormalMass(f64),
+    /// More tables of one kind than the reader accepts.
+    #[error("too many [[{what}]] tables: at most {limit} are allowed")]
+    TooMany {
+        /// `module`, `umbilical` or `payload`.
+        what: &'static str,
+        /// The limit.
+        limit: usize,
+    },
+    /// A spec file or text larger than the reader accepts.
+    #[error("the spec is {size} bytes, more than the limit of {limit} bytes (4 MiB)")]
+    TooLarge {
+        /// Its size in bytes (at least, when it was not read to the end).
+        size: u64,
+        /// The limit.
+        limit: u64,
+    },
+    /// A `[robustness]` range whose lower bound lies above its upper bound.
+    #[error("the range [{lo}, {hi}] is inverted: give [lower, upper] with lower <= upper")]
+    InvertedRange {
+        /// The lower bound given.
+        lo: f64,
+        /// The upper bound given.
+        hi: f64,
+    },
+    /// A `[robustness]` scale range or offset that goes below zero.
+    #[error("must not be negative (a scale factor or an offset), got {0}")]
+    Negative(f64),
     /// No `[[module]]`.
     #[error("the spec has no [[module]]: at least one isolator module is required")]
     NoModules,
@@ -119,9 +170,15 @@ pub struct SpecError {
 }
 
 impl fmt::Display for SpecError {
+    /// `file:line:col: key: message`; `file: key: message` for an error of the file as a
+    /// whole (line 0, see [`Location::file`]).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let Location { line, col, key } = &self.location;
-        write!(f, "{}:{line}:{col}: ", self.file)?;
+        if *line == 0 {
+            write!(f, "{}: ", self.file)?;
+        } else {
+            write!(f, "{}:{line}:{col}: ", self.file)?;
+        }
         if !key.is_empty() {
             write!(f, "{key}: ")?;
         }

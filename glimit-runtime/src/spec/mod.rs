@@ -208,6 +208,27 @@ pub struct Spec {
     pub uncertain_umbilical: Option<usize>,
     /// The optional `[control]` table: controller bandwidths for the analysis (Hz).
     pub control: Option<ControlSpec>,
+    /// The optional `[robustness]` table: the uncertainty set the analysis must survive.
+    pub robustness: Option<RobustnessSpec>,
+}
+
+/// The `[robustness]` table: ranges of the parameters the robustness analysis varies
+/// (`glimit_runtime::analysis::robust::UncertaintySet`), each optional with its default
+/// there.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RobustnessSpec {
+    /// `stiffness = [lower, upper]`: scale on each umbilical's K_u, independently.
+    pub stiffness: Option<[f64; 2]>,
+    /// `damping = [lower, upper]`: scale on each umbilical's C_u, independently.
+    pub damping: Option<[f64; 2]>,
+    /// `actuator_gain = [lower, upper]`: scale on each module's force constant.
+    pub actuator_gain: Option<[f64; 2]>,
+    /// `mass = [lower, upper]`: scale on the composite body's mass and inertia.
+    pub mass: Option<[f64; 2]>,
+    /// `cm_offset` (m): the centre of mass may lie within +-`cm_offset` per axis.
+    pub cm_offset: Option<f64>,
+    /// `travel_limit` (m): the allowed relative displacement at the position sensors.
+    pub travel_limit: Option<f64>,
 }
 
 /// The `[control]` table: bandwidths (Hz) of the g-LIMIT control loops used by the
@@ -221,6 +242,9 @@ pub struct ControlSpec {
     pub acceleration_hz: Option<f64>,
     /// `leak_hz`: the corner of the acceleration loop's leaky integrator.
     pub leak_hz: Option<f64>,
+    /// `cancellation`: the fraction (>= 0) of the modelled umbilical stiffness the position
+    /// loop cancels.
+    pub cancellation: Option<f64>,
 }
 
 impl Spec {
@@ -254,21 +278,10 @@ impl Spec {
         }
     }
 
-    /// Reads and parses a spec file.
+    /// Reads and parses a spec file; a file over 4 MiB is refused before it is read.
     pub fn from_path(path: &std::path::Path) -> Result<Spec, SpecErrors> {
-        let file = path.display().to_string();
-        match std::fs::read(path) {
-            Ok(bytes) => Spec::parse_bytes(&file, &bytes),
-            Err(e) => Err(SpecErrors(std::vec![SpecError {
-                file,
-                location: Location {
-                    line: 1,
-                    col: 1,
-                    key: String::new()
-                },
-                kind: SpecErrorKind::Io(e.to_string()),
-            }])),
-        }
+        let bytes = read::read_file(path)?;
+        Spec::parse_bytes(&path.display().to_string(), &bytes)
     }
 
     /// Every scalar of the spec, in file order of its sections (for the derive's field

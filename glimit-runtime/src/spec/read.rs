@@ -14,8 +14,8 @@ use toml::de::{DeTable, DeValue};
 
 use super::error::{Location, SpecError, SpecErrorKind, SpecErrors};
 use super::{
-    Azimuth, Body, ControlSpec, Inertia, ModuleSpec, Parameter, Payload, Point, Scalar,
-    ScalarValue, Spec, Tensor, UmbilicalSpec,
+    Azimuth, Body, ControlSpec, Inertia, ModuleSpec, Parameter, Payload, Point, RobustnessSpec,
+    Scalar, ScalarValue, Spec, Tensor, UmbilicalSpec,
 };
 
 const ROOT_KEYS: &[&str] = &[
@@ -28,6 +28,7 @@ const ROOT_KEYS: &[&str] = &[
     "umbilical",
     "uncertainty",
     "control",
+    "robustness",
 ];
 const BODY_KEYS: &[&str] = &["mass", "cm", "inertia"];
 const PAYLOAD_KEYS: &[&str] = &["name", "mass", "cm", "inertia"];
@@ -48,7 +49,20 @@ const UMBILICAL_KEYS: &[&str] = &[
     "damping_scale",
 ];
 const UNCERTAINTY_KEYS: &[&str] = &["umbilical"];
-const CONTROL_KEYS: &[&str] = &["position_hz", "acceleration_hz", "leak_hz"];
+const CONTROL_KEYS: &[&str] = &["position_hz", "acceleration_hz", "leak_hz", "cancellation"];
+const ROBUSTNESS_KEYS: &[&str] = &[
+    "stiffness",
+    "damping",
+    "actuator_gain",
+    "mass",
+    "cm_offset",
+    "travel_limit",
+];
+
+/// At most this many `[[module]]`, `[[umbilical]]` and `[[payload]]` tables each.
+pub const MAX_TABLES: usize = 256;
+/// At most this many bytes of spec text (4 MiB).
+pub const MAX_BYTES: u64 = 4 << 20;
 
 /// Rust keywords, which cannot name a struct field.
 const KEYWORDS: &[&str] = &[
@@ -159,6 +173,92 @@ impl<'a> Reader<'a> {
         }
     }
 
+    /// An optional number that must be >= 0 (`Negative` otherwise).
+    fn non_negative(&mut self, t: &DeTable<'_>, table: &str, key: &str) -> Option<f64> {
+        let v = Self::get(t, key)?;
+        let path = join(table, key);
+        let x = self.number(v, &path)?;
+        if x >= 0.0 {
+            Some(x)
+        } else {
+            self.error(v.span().start, &path, SpecErrorKind::Negative(x));
+            None
+        }
+    }
+
+    /// An optional `[lower, upper]` scale range: two numbers, `0 <= lower <= upper`
+    /// (`0 < lower` when `positive`).
+    fn range(&mut self, t: &DeTable<'_>, key: &str, positive: bool) -> Option<[f64; 2]> {
+        let v = Self::get(t, key)?;
+        let path = join("robustness", key);
+        let a = self.array(v, &path)?;
+        if a.len() != 2 {
+            self.error(
+                v.span().start,
+                &path,
+                SpecErrorKind::WrongLength {
+                    expected: 2,
+                    found: a.len(),
+                },
+            );
+            return None;
+        }
+        let lo = self.number(&a[0], &format!("{path}[0]"));
+        let hi = self.number(&a[1], &format!("{path}[1]"));
+        let (lo, hi) = (lo?, hi?);
+        if positive && lo <= 0.0 {
+            self.error(
+                a[0].span().start,
+                &format!("{path}[0]"),
+                SpecErrorKind::NotPositive(lo),
+            );
+            return None;
+        }
+        if lo < 0.0 {
+            self.error(
+                a[0].span().start,
+                &format!("{path}[0]"),
+                SpecErrorKind::Negative(lo),
+            );
+            return None;
+        }
+        if lo > hi {
+            self.error(
+                v.span().start,
+                &path,
+                SpecErrorKind::InvertedRange { lo, hi },
+            );
+            return None;
+        }
+        Some([lo, hi])
+    }
+
+    /// The `[robustness]` table: the declared uncertainty set and the travel limit.
+    fn robustness(&mut self, t: &DeTable<'_>) -> RobustnessSpec {
+        self.unknown_keys(t, "robustness", ROBUSTNESS_KEYS);
+        let travel_limit = Self::get(t, "travel_limit").and_then(|v| {
+            let x = self.number(v, "robustness.travel_limit")?;
+            if x > 0.0 {
+                Some(x)
+            } else {
+                self.error(
+                    v.span().start,
+                    "robustness.travel_limit",
+                    SpecErrorKind::NotPositive(x),
+                );
+                None
+            }
+        });
+        RobustnessSpec {
+            stiffness: self.range(t, "stiffness", false),
+            damping: self.range(t, "damping", false),
+            actuator_gain: self.range(t, "actuator_gain", false),
+            mass: self.range(t, "mass", true),
+            cm_offset: self.non_negative(t, "robustness", "cm_offset"),
+            travel_limit,
+        }
+    }
+
     fn get<'t, 'i>(table: &'t DeTable<'i>, key: &str) -> Option<&'t Value<'i>> {
         table
             .iter()
@@ -203,9 +303,16 @@ impl<'a> Reader<'a> {
 
     fn number(&mut self, v: &Value<'_>, key: &str) -> Option<f64> {
         let x = match v.get_ref() {
-            DeValue::Integer(i) => i64::from_str_radix(&i.as_str().replace('_', ""), i.radix())
-                .ok()
-                .map(|i| i as f64),
+            DeValue::Integer(i) => {
+                let digits = i.as_str().replace('_', "");
+                match i64::from_str_radix(&digits, i.radix()) {
+                    Ok(i) => Some(i as f64),
+                    Err(_) => {
+                        self.error(v.span().start, key, SpecErrorKind::IntegerOutOfRange);
+                        return None;
+                    }
+                }
+            }
             DeValue::Float(f) => {
                 let s = f.as_str().replace('_', "");
                 s.strip_prefix('+').unwrap_or(&s).parse::<f64>().ok()
@@ -342,10 +449,12 @@ impl<'a> Reader<'a> {
         let mass = self.required(table, at, path, "mass").and_then(|v| {
             let key = join(path, "mass");
             let s = self.scalar(v, &key)?;
-            if let Some(m) = s.number()
-                && m <= 0.0
-            {
-                self.error(v.span().start, &key, SpecErrorKind::NonPositiveMass(m));
+            if let Some(m) = s.number() {
+                if m <= 0.0 {
+                    self.error(v.span().start, &key, SpecErrorKind::NonPositiveMass(m));
+                } else if m < f64::MIN_POSITIVE {
+                    self.error(v.span().start, &key, SpecErrorKind::SubnormalMass(m));
+                }
             }
             Some(s)
         });
@@ -372,7 +481,23 @@ impl<'a> Reader<'a> {
         let Some(items) = self.array(v, key) else {
             return Vec::new();
         };
-        let mut out = Vec::new();
+        if let Some(extra) = items.get(MAX_TABLES) {
+            let kind = SpecErrorKind::TooMany {
+                what: match key {
+                    "module" => "module",
+                    "umbilical" => "umbilical",
+                    _ => "payload",
+                },
+                limit: MAX_TABLES,
+            };
+            self.error(
+                extra.span().start,
+                &format!("{key}[{}]", MAX_TABLES + 1),
+                kind,
+            );
+            return Vec::new();
+        }
+        let mut out = Vec::with_capacity(items.len());
         for (i, item) in items.iter().enumerate() {
             let path = format!("{key}[{}]", i + 1);
             if let Some(t) = self.table(item, &path) {
@@ -508,6 +633,9 @@ impl<'a> Reader<'a> {
         let mut modules = Vec::new();
         let mut modules_ok = true;
         if let Some(v) = Self::get(root, "module") {
+            if matches!(v.get_ref(), DeValue::Array(a) if a.is_empty()) {
+                self.error(v.span().start, "module", SpecErrorKind::NoModules);
+            }
             for (path, at, t) in self.tables(v, "module") {
                 match self.module(t, at, &path) {
                     Some(m) => modules.push(m),
@@ -524,6 +652,8 @@ impl<'a> Reader<'a> {
                     None => umbilicals_ok = false,
                 }
             }
+            // Over the limit, `tables` reported it and read none.
+            umbilicals_ok &= !matches!(v.get_ref(), DeValue::Array(a) if a.len() > MAX_TABLES);
         }
         let mut uncertain_umbilical = None;
         if let Some(v) = Self::get(root, "uncertainty")
@@ -568,17 +698,28 @@ impl<'a> Reader<'a> {
                     None
                 }
             };
+            let position_hz = hz("position_hz");
+            let acceleration_hz = hz("acceleration_hz");
+            let leak_hz = hz("leak_hz");
             control = Some(ControlSpec {
-                position_hz: hz("position_hz"),
-                acceleration_hz: hz("acceleration_hz"),
-                leak_hz: hz("leak_hz"),
+                position_hz,
+                acceleration_hz,
+                leak_hz,
+                cancellation: self.non_negative(t, "control", "cancellation"),
             });
+        }
+        let mut robustness = None;
+        if let Some(v) = Self::get(root, "robustness")
+            && let Some(t) = self.table(v, "robustness")
+        {
+            robustness = Some(self.robustness(t));
         }
         if !modules_ok {
             return None;
         }
         Some(Spec {
             control,
+            robustness,
             file: self.file.to_owned(),
             name: name?,
             parameters,
@@ -594,6 +735,9 @@ impl<'a> Reader<'a> {
 
 /// Reads `text` into a [`Spec`], or every error found.
 pub(super) fn read(file: &str, text: &str) -> Result<Spec, SpecErrors> {
+    if text.len() as u64 > MAX_BYTES {
+        return Err(too_large(file, text.len() as u64));
+    }
     let mut reader = Reader::new(file, text);
     let root = match DeTable::parse(text) {
         Ok(root) => root,
@@ -620,4 +764,42 @@ pub(super) fn read(file: &str, text: &str) -> Result<Spec, SpecErrors> {
         Some(spec) if reader.errors.is_empty() => Ok(spec),
         _ => Err(SpecErrors::sorted(reader.errors)),
     }
+}
+
+/// The spec is larger than [`MAX_BYTES`] (at least `size` bytes).
+fn too_large(file: &str, size: u64) -> SpecErrors {
+    SpecErrors(std::vec![SpecError {
+        file: file.to_owned(),
+        location: Location::file(),
+        kind: SpecErrorKind::TooLarge {
+            size,
+            limit: MAX_BYTES,
+        },
+    }])
+}
+
+/// The bytes of a spec file, read only if it is at most [`MAX_BYTES`] long (its size is
+/// checked first, and the read stops one byte past the limit should the file grow); or the
+/// error, for the file as a whole (no position).
+pub(super) fn read_file(path: &std::path::Path) -> Result<Vec<u8>, SpecErrors> {
+    use std::io::Read as _;
+    let file = path.display().to_string();
+    let io = |e: std::io::Error| {
+        SpecErrors(std::vec![SpecError {
+            file: file.clone(),
+            location: Location::file(),
+            kind: SpecErrorKind::Io(e.to_string()),
+        }])
+    };
+    let f = std::fs::File::open(path).map_err(io)?;
+    let size = f.metadata().map_err(io)?.len();
+    if size > MAX_BYTES {
+        return Err(too_large(&file, size));
+    }
+    let mut bytes = Vec::with_capacity(size as usize);
+    f.take(MAX_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > MAX_BYTES {
+        return Err(too_large(&file, bytes.len() as u64));
+    }
+    Ok(bytes)
 }

@@ -18,7 +18,8 @@ struct Resolver<'s, 'f> {
     lookup: &'f dyn Fn(&str) -> Option<f64>,
     context: &'f str,
     errors: Vec<SpecError>,
-    /// The scalar of largest magnitude, where an overflow of the model is reported.
+    /// The scalar of largest magnitude, where an overflow of the model is reported: its
+    /// location, with the runtime parameter that gave it its value named in the key.
     largest: Option<(f64, Location)>,
 }
 
@@ -26,7 +27,11 @@ impl Resolver<'_, '_> {
     fn scalar(&mut self, s: &Scalar) -> f64 {
         let x = self.value(s);
         if x.is_finite() && self.largest.as_ref().is_none_or(|(m, _)| x.abs() > *m) {
-            self.largest = Some((x.abs(), s.location.clone()));
+            let mut location = s.location.clone();
+            if let Some(name) = s.param() {
+                location.key = format!("{} (parameter `{name}` = {x:e})", location.key);
+            }
+            self.largest = Some((x.abs(), location));
         }
         x
     }
@@ -151,7 +156,12 @@ impl Spec {
         let named = core::iter::once(&self.platform).chain(self.payloads.iter().map(|p| &p.body));
         let numeric = core::iter::once(&platform).chain(payloads.iter());
         for (spec_body, body) in named.zip(numeric) {
-            if let Err(e) = body.validate() {
+            if body.mass > 0.0 && body.mass < f64::MIN_POSITIVE {
+                errors.push(self.error(
+                    &spec_body.mass.location,
+                    SpecErrorKind::SubnormalMass(body.mass),
+                ));
+            } else if let Err(e) = body.validate() {
                 errors.push(self.body_error(spec_body, e));
             }
         }
@@ -171,8 +181,24 @@ impl Spec {
         config
             .validate()
             .map_err(|e| SpecErrors(std::vec![self.body_error(&self.platform, e)]))?;
-        // Finite values can still overflow the model: blame the largest one.
-        if let Err(e) = crate::reference::Reference::new(config.clone()) {
+        // Finite values can still overflow the model (the evaluator's checks, or any matrix
+        // the analysis uses): blame the largest one.
+        let built = crate::reference::Reference::new(config.clone()).and_then(|reference| {
+            let m = crate::matrices::Matrices::from_reference(&reference);
+            let finite = m
+                .named()
+                .iter()
+                .all(|(_, x)| x.iter().all(|v| v.is_finite()))
+                && m.named_factors()
+                    .iter()
+                    .all(|(_, f)| f.left.iter().chain(f.right.iter()).all(|v| v.is_finite()));
+            if finite {
+                Ok(())
+            } else {
+                Err(ModelError::Overflow)
+            }
+        });
+        if let Err(e) = built {
             let location = r
                 .largest
                 .map_or_else(|| self.platform.location.clone(), |(_, l)| l);

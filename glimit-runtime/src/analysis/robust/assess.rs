@@ -1,0 +1,268 @@
+//! Everything the robustness report says about one controller on one configuration, and the
+//! verdict it prints.
+
+use alloc::vec::Vec;
+
+use super::lft::Lft;
+use super::set::UncertaintySet;
+use super::sweep::{Points, Sweep, monte_carlo, sweep, vertices};
+use super::travel::{TravelBudget, TravelError, travel};
+use super::{MuCurve, envelope_grid, mu_curve, mu_grid};
+use crate::analysis::control::{ClosedLoop, Controller, Gains, Loops};
+use crate::analysis::eigen::{eigenvalues, spectral_abscissa};
+use crate::analysis::freq::{Site, SiteResponse, db, goal, resonances, sites};
+use crate::config::Config;
+use crate::matrices::Matrices;
+use crate::reference::Reference;
+
+/// The band over which the g-LIMIT goal is judged (Hz).
+pub const GOAL_BAND: [f64; 2] = [0.01, 10.0];
+
+/// The robustness of one controller over one uncertainty set.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Assessment {
+    /// The set.
+    pub set: UncertaintySet,
+    /// The gains of the controller.
+    pub gains: Gains,
+    /// The controller (both loops), designed on the nominal plant.
+    pub controller: Controller,
+    /// The largest real part of the nominal closed loop's eigenvalues (1/s).
+    pub nominal_abscissa: f64,
+    /// The largest real part of the open loop's (A_p's) eigenvalues (1/s).
+    pub open_abscissa: f64,
+    /// The LFT's block sizes, in the set's parameter order.
+    pub blocks: Vec<usize>,
+    /// mu over the set; `None` when the nominal loop is unstable (mu is then meaningless).
+    pub mu: Option<MuCurve>,
+    /// Every vertex, when there are at most 2^12.
+    pub vertices: Option<Sweep>,
+    /// The Monte Carlo on the exact plants, with the transmissibility envelope.
+    pub monte_carlo: Sweep,
+    /// The travel budget on the nominal plant.
+    pub travel: Result<TravelBudget, TravelError>,
+    /// The points of the platform the transmissibility is evaluated at.
+    pub sites: Vec<Site>,
+    /// The frequencies of the transmissibility curves (Hz).
+    pub grid: Vec<f64>,
+    /// The nominal closed loop's transmissibility at each site (rows: frequencies).
+    pub nominal: Vec<Vec<f64>>,
+    /// The open loop's transmissibility, worst site.
+    pub open: Vec<f64>,
+    /// An exact plant found unstable with this controller, if any: the worst vertex or draw,
+    /// or the point along mu's destabilising direction.
+    pub destabilising: Option<(Vec<f64>, f64)>,
+    /// The classical margins of the nominal loop, per actuator channel.
+    pub margins: Vec<super::margins::ChannelMargins>,
+}
+
+/// The verdict on the goal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Verdict {
+    /// The Monte Carlo envelope (and every vertex) stays under the goal over the band, and
+    /// the loop is robustly stable.
+    MeetsRobustly {
+        /// The smallest margin of the envelope (dB).
+        margin_db: f64,
+    },
+    /// The nominal loop meets the goal, the envelope (or robust stability) does not.
+    MeetsNominally {
+        /// Where the envelope misses most (Hz); NaN when robust stability fails.
+        hz: f64,
+        /// By how much (dB); infinite when robust stability fails.
+        by_db: f64,
+    },
+    /// The nominal loop misses the goal.
+    Misses {
+        /// Where it misses most (Hz).
+        hz: f64,
+        /// By how much (dB).
+        by_db: f64,
+    },
+}
+
+/// The worst (largest) `t - goal` in dB over the goal band, and where.
+pub fn worst_excess(grid: &[f64], t: &[f64]) -> (f64, f64) {
+    let mut worst = (f64::NAN, f64::NEG_INFINITY);
+    for (f, t) in grid.iter().zip(t) {
+        if *f < GOAL_BAND[0] - 1e-12 || *f > GOAL_BAND[1] + 1e-12 {
+            continue;
+        }
+        // A NaN or infinite value is a miss without bound.
+        let excess = if t.is_finite() {
+            db(*t) - db(goal(*f))
+        } else {
+            f64::INFINITY
+        };
+        if excess > worst.1 || worst.0.is_nan() {
+            worst = (*f, excess);
+        }
+    }
+    worst
+}
+
+impl Assessment {
+    /// Whether the closed loop is robustly stable: nominally stable, mu's upper bound below
+    /// 1 everywhere, and every exact plant of the sweeps stable.
+    pub fn robustly_stable(&self) -> bool {
+        self.nominal_abscissa < 0.0
+            && self.mu.as_ref().is_some_and(|m| m.peak_upper < 1.0)
+            && self.vertices.as_ref().is_none_or(Sweep::all_stable)
+            && self.monte_carlo.all_stable()
+    }
+
+    /// The worst site's nominal transmissibility per frequency.
+    pub fn nominal_worst(&self) -> Vec<f64> {
+        self.nominal
+            .iter()
+            .map(|row| row.iter().copied().fold(0.0, f64::max))
+            .collect()
+    }
+
+    /// The verdict on the g-LIMIT goal.
+    pub fn verdict(&self) -> Verdict {
+        let (hz, excess) = worst_excess(&self.grid, &self.nominal_worst());
+        if self.nominal_abscissa >= 0.0 || excess > 0.0 {
+            return Verdict::Misses {
+                hz,
+                by_db: if self.nominal_abscissa >= 0.0 {
+                    f64::INFINITY
+                } else {
+                    excess
+                },
+            };
+        }
+        if !self.robustly_stable() {
+            return Verdict::MeetsNominally {
+                hz: f64::NAN,
+                by_db: f64::INFINITY,
+            };
+        }
+        let (hz, excess) = worst_excess(&self.grid, &self.monte_carlo.envelope);
+        if excess > 0.0 {
+            Verdict::MeetsNominally { hz, by_db: excess }
+        } else {
+            Verdict::MeetsRobustly { margin_db: -excess }
+        }
+    }
+}
+
+/// Why an assessment failed.
+pub type AssessError = super::design::DesignError;
+
+/// Assesses `gains` on `config` over `set`: the nominal loop, mu, the vertices (when at most
+/// 2^12), `draws` Monte Carlo draws from `seed`, the travel budget, and the transmissibility.
+pub fn assess(
+    config: &Config,
+    set: &UncertaintySet,
+    gains: &Gains,
+    draws: usize,
+    seed: u64,
+) -> Result<Assessment, AssessError> {
+    let nominal = Matrices::from_reference(&Reference::new(config.clone())?);
+    let controller = Controller::design(&nominal, gains, Loops::BOTH)?;
+    let open_loop = ClosedLoop::new(&nominal, &Controller::design(&nominal, gains, Loops::OFF)?);
+    let cl = ClosedLoop::new(&nominal, &controller);
+    let eig = eigenvalues(&cl.a).map_err(super::MuCurveError::from)?;
+    let open_eig = eigenvalues(&nominal.a).map_err(super::MuCurveError::from)?;
+    let nominal_abscissa = spectral_abscissa(&eig);
+    let lft = Lft::new(config, set, &controller)?;
+    let mu = if nominal_abscissa < 0.0 {
+        Some(mu_curve(&lft, &mu_grid(&lft)?)?)
+    } else {
+        None
+    };
+    let mut modes = resonances(&eig);
+    modes.extend(resonances(&open_eig));
+    let grid = envelope_grid(&modes);
+    let sites = sites(config);
+    let vertices = match vertices(set) {
+        Some(v) => Some(sweep(
+            config,
+            set,
+            &controller,
+            &v,
+            Points::Vertices,
+            &grid,
+            &sites,
+        )?),
+        None => None,
+    };
+    let draws = monte_carlo(set, draws, seed);
+    let monte_carlo = sweep(
+        config,
+        set,
+        &controller,
+        &draws,
+        Points::MonteCarlo { seed },
+        &grid,
+        &sites,
+    )?;
+    let response = SiteResponse::new(&cl, &sites);
+    let nominal_t: Vec<Vec<f64>> = grid
+        .iter()
+        .map(|f| {
+            response
+                .at(*f)
+                .unwrap_or_else(|| alloc::vec![f64::INFINITY; sites.len()])
+        })
+        .collect();
+    let open = SiteResponse::new(&open_loop, &sites).worst(&grid);
+    // An exact unstable plant: the worst sampled point, else along mu's direction.
+    let sampled = [vertices.as_ref(), Some(&monte_carlo)]
+        .into_iter()
+        .flatten()
+        .filter(|s| !s.all_stable())
+        .map(|s| (s.worst.clone(), s.worst_abscissa))
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    let destabilising = match (sampled, &mu) {
+        (Some(p), _) => Some(p),
+        (None, Some(mu)) if mu.peak_upper >= 1.0 => {
+            along_direction(config, set, &controller, &mu.direction(&lft.blocks))
+        }
+        _ => None,
+    };
+    let travel = travel(&nominal, &controller);
+    let margins = super::margins::margins(&nominal, &controller);
+    Ok(Assessment {
+        margins,
+        set: set.clone(),
+        gains: *gains,
+        controller,
+        nominal_abscissa,
+        open_abscissa: spectral_abscissa(&open_eig),
+        blocks: lft.blocks.clone(),
+        mu,
+        vertices,
+        monte_carlo,
+        travel,
+        sites,
+        grid,
+        nominal: nominal_t,
+        open,
+        destabilising,
+    })
+}
+
+/// The first exact plant along the normalised real direction `direction` (scaled from the
+/// centre towards the box boundary in 20 steps) whose closed loop is unstable, with its
+/// largest real part.
+pub fn along_direction(
+    config: &Config,
+    set: &UncertaintySet,
+    controller: &Controller,
+    direction: &[f64],
+) -> Option<(Vec<f64>, f64)> {
+    for step in 1..=20 {
+        let t = step as f64 / 20.0;
+        let delta: Vec<f64> = direction.iter().map(|d| d * t).collect();
+        let values = set.at(&delta);
+        let plant = set.plant(config, &values).ok()?;
+        let eig = eigenvalues(&ClosedLoop::new(&plant, controller).a).ok()?;
+        let a = spectral_abscissa(&eig);
+        if a >= 0.0 {
+            return Some((values, a));
+        }
+    }
+    None
+}

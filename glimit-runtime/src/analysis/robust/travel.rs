@@ -1,0 +1,198 @@
+//! The travel budget: how far the platform moves relative to its base (at the position
+//! sensors) for the slow disturbances an isolator must ride out.
+//!
+//! - **Accelerometer bias**: every accelerometer reads a platform acceleration of 1 micro-g
+//!   along x, y or z that is not there (`A += T_X^A [b e_axis; 0]`, eq. 69); the
+//!   acceleration loop integrates it (leakily) and pushes the platform until the position
+//!   loop holds it.
+//! - **Quasi-steady base acceleration**: a 1 micro-g step of `R0''` along an axis.
+//!
+//! Each is a step response of the closed loop, computed exactly (zero-order hold of a step is
+//! exact) on time segments of growing step size, so that both the fast (seconds) and the slow
+//! (leak, hours) parts are resolved.
+
+use alloc::vec::Vec;
+
+use nalgebra::{DMatrix, SMatrix, SVector};
+
+use crate::analysis::control::{ClosedLoop, Controller};
+use crate::analysis::discrete::zoh;
+use crate::analysis::eigen::{EigenError, eigenvalues};
+use crate::matrices::Matrices;
+
+/// 1 micro-g (m/s^2): standard gravity times 1e-6.
+pub const MICRO_G: f64 = 9.80665e-6;
+
+/// The closed loop's state dimension (12 plant + 12 controller states).
+const N: usize = 24;
+
+/// Steps per time segment of a step response.
+const STEPS: usize = 500;
+
+/// The peak travel of one step response.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Travel {
+    /// The largest |dP| over every position sensor and all time (m).
+    pub peak: f64,
+    /// The axis (0 x, 1 y, 2 z) of the worst step.
+    pub axis: usize,
+    /// When the peak occurs (s).
+    pub at: f64,
+}
+
+/// The travel of the design against both disturbances.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TravelBudget {
+    /// A 1 micro-g accelerometer bias, worst axis.
+    pub bias: Travel,
+    /// A 1 micro-g quasi-steady base acceleration step, worst axis.
+    pub base: Travel,
+}
+
+/// Why the travel cannot be computed.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum TravelError {
+    /// The closed loop is not stable: a step response grows without bound.
+    #[error("the closed loop is unstable (largest real part {0:.3e} 1/s): the travel is unbounded")]
+    Unstable(f64),
+    /// The eigenvalues could not be computed.
+    #[error(transparent)]
+    Eigen(#[from] EigenError),
+    /// The discretization failed (non-finite matrices).
+    #[error("the closed loop cannot be discretized")]
+    Discretization,
+    /// The closed loop does not have 24 states.
+    #[error("the closed loop has {0} states, not 24")]
+    Shape(usize),
+}
+
+/// The input column of an accelerometer bias `b` (4N sensor channels, accelerometers in the
+/// second half): `x_c' += Bc b`, `u += Dc b` (then through the plant).
+fn bias_input(m: &Matrices, k: &Controller, bias: &DMatrix<f64>) -> DMatrix<f64> {
+    // With u = Cc x_c + Dc (y_s + b): x_p' gets B2 Dc b, and y_s gets D2s Dc b, which the
+    // controller sees through Bc.
+    let u = &k.dc * bias;
+    let mut col = DMatrix::zeros(N, 1);
+    col.view_mut((0, 0), (12, 1)).copy_from(&(&m.b2 * &u));
+    col.view_mut((12, 0), (12, 1))
+        .copy_from(&(&k.bc * (bias + &m.d2_sensor * &u)));
+    col
+}
+
+/// The peak of `max_i |C_pos x|` over the step response of `x' = A x + b`, from rest.
+fn peak(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    c: &DMatrix<f64>,
+    horizon: f64,
+) -> Result<(f64, f64), TravelError> {
+    let rows: Vec<SVector<f64, N>> = c
+        .row_iter()
+        .map(|r| SVector::<f64, N>::from_iterator(r.iter().copied()))
+        .collect();
+    let mut x = SVector::<f64, N>::zeros();
+    let (mut best, mut when) = (0.0f64, 0.0);
+    let mut t = 0.0;
+    // Segments of STEPS steps, each ten times longer than the last: 0.2 s steps to 100 s,
+    // then 2 s to 1000 s, and so on to the horizon (the displacement peaks after tens of
+    // seconds or more: the position loop's corner is below 0.1 Hz).
+    let mut h = 100.0 / STEPS as f64;
+    while t < horizon {
+        let (ad, bd) = zoh(a, &SMatrix::<f64, N, 1>::from_column_slice(b.as_slice()), h)
+            .ok_or(TravelError::Discretization)?;
+        for _ in 0..STEPS {
+            x = ad * x + bd;
+            t += h;
+            let worst = rows.iter().map(|r| r.dot(&x).abs()).fold(0.0, f64::max);
+            if !worst.is_finite() {
+                return Err(TravelError::Discretization);
+            }
+            if worst > best {
+                best = worst;
+                when = t;
+            }
+        }
+        h *= 10.0;
+    }
+    Ok((best, when))
+}
+
+/// A closed loop prepared for step responses.
+struct Steps {
+    cl: ClosedLoop,
+    a: SMatrix<f64, N, N>,
+    c_pos: DMatrix<f64>,
+    horizon: f64,
+}
+
+impl Steps {
+    fn new(m: &Matrices, k: &Controller) -> Result<Steps, TravelError> {
+        let cl = ClosedLoop::new(m, k);
+        if cl.a.nrows() != N {
+            return Err(TravelError::Shape(cl.a.nrows()));
+        }
+        let eig = eigenvalues(&cl.a)?;
+        let abscissa = eig.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+        if abscissa >= 0.0 {
+            return Err(TravelError::Unstable(abscissa));
+        }
+        // Ten time constants of the slowest mode, at least 1000 s, at most 10^6 s.
+        let slowest = eig.iter().map(|l| -l.re).fold(f64::INFINITY, f64::min);
+        let horizon = (10.0 / slowest).clamp(1e3, 1e6);
+        let a = SMatrix::<f64, N, N>::from_iterator(cl.a.iter().copied());
+        let c_pos = cl.c_sensor.rows(0, 2 * m.module_count()).into_owned();
+        Ok(Steps {
+            cl,
+            a,
+            c_pos,
+            horizon,
+        })
+    }
+
+    /// The worst axis of the step responses to `input(axis)`.
+    fn worst(&self, input: &dyn Fn(usize) -> DMatrix<f64>) -> Result<Travel, TravelError> {
+        let mut out = Travel {
+            peak: 0.0,
+            axis: 0,
+            at: 0.0,
+        };
+        for axis in 0..3 {
+            let b = SVector::<f64, N>::from_column_slice(input(axis).as_slice());
+            let (p, at) = peak(&self.a, &b, &self.c_pos, self.horizon)?;
+            if p > out.peak {
+                out = Travel { peak: p, axis, at };
+            }
+        }
+        Ok(out)
+    }
+
+    fn bias(&self, m: &Matrices, k: &Controller) -> Result<Travel, TravelError> {
+        let n = m.module_count();
+        self.worst(&|axis| {
+            let mut xdd = DMatrix::zeros(6, 1);
+            xdd[axis] = MICRO_G;
+            let mut b = DMatrix::zeros(4 * n, 1);
+            b.view_mut((2 * n, 0), (2 * n, 1))
+                .copy_from(&(&m.accel_sensor * xdd));
+            bias_input(m, k, &b)
+        })
+    }
+
+    fn base(&self) -> Result<Travel, TravelError> {
+        self.worst(&|axis| self.cl.b.columns(axis, 1) * MICRO_G)
+    }
+}
+
+/// The travel for a 1 micro-g accelerometer bias alone (worst axis).
+pub fn bias_travel(m: &Matrices, k: &Controller) -> Result<Travel, TravelError> {
+    Steps::new(m, k)?.bias(m, k)
+}
+
+/// The travel budget of a closed loop of plant `m` and controller `k`.
+pub fn travel(m: &Matrices, k: &Controller) -> Result<TravelBudget, TravelError> {
+    let steps = Steps::new(m, k)?;
+    Ok(TravelBudget {
+        bias: steps.bias(m, k)?,
+        base: steps.base()?,
+    })
+}

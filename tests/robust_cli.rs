@@ -1,0 +1,221 @@
+//! `glimit robust` as a user runs it: the summary's verdicts in both directions, the
+//! controller JSON, the infeasible set, and the bad `[robustness]` inputs.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn glimit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_glimit"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn stdout(args: &[&str]) -> String {
+    let out = glimit(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The reference spec with `extra` appended, written to a temporary file.
+fn spec_with(name: &str, extra: &str) -> PathBuf {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml"),
+    )
+    .unwrap();
+    let path =
+        std::env::temp_dir().join(format!("glimit-robust-{}-{name}.toml", std::process::id()));
+    std::fs::write(&path, text + extra).unwrap();
+    path
+}
+
+#[test]
+fn the_reference_spec_is_robust_with_the_default_design() {
+    let out = stdout(&["robust", "specs/glimit.toml", "--draws", "1000"]);
+    for line in [
+        "controller (designed by glimit, robust over the set):",
+        "uncertainty set (11 parameters): umbilical stiffness x0.70-1.30",
+        "vertices: 2048 of 2048 stable",
+        "Monte Carlo (exact plants, 1000 draws, seed 1): 1000 stable (100.00 %)",
+        "robust stability: robust over the declared set",
+        "1 micro-g accelerometer bias",
+        "0.01 Hz: nominal",
+        "0.1 Hz: nominal",
+        "1 Hz: nominal",
+        "10 Hz: nominal",
+        "verdict: ",
+    ] {
+        assert!(out.contains(line), "lacks `{line}`:\n{out}");
+    }
+    // mu's peak is printed and below 1.
+    let mu_line = out.lines().find(|l| l.starts_with("mu (")).unwrap();
+    let peak: f64 = mu_line
+        .split("peak upper bound ")
+        .nth(1)
+        .and_then(|s| s.split(',').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(peak > 0.0 && peak < 1.0, "{mu_line}");
+    // No "meets" beside a number that misses: every row's verdict agrees with its numbers.
+    for line in out.lines().filter(|l| l.contains(" Hz: nominal")) {
+        let goal: f64 = line
+            .split("goal ")
+            .nth(1)
+            .and_then(|s| s.split(',').next())
+            .unwrap()
+            .trim()
+            .parse()
+            .unwrap();
+        for (label, verdict_at) in [("nominal ", 0), ("envelope ", 1)] {
+            let value: f64 = line
+                .split(label)
+                .nth(1)
+                .unwrap()
+                .split_whitespace()
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            let verdict = line.split('(').nth(1 + verdict_at).unwrap();
+            assert_eq!(
+                verdict.starts_with("meets"),
+                value <= goal,
+                "{label}{value} vs goal {goal}: {line}"
+            );
+        }
+    }
+}
+
+#[test]
+fn full_stiffness_cancellation_is_reported_not_robust_with_its_direction() {
+    let path = spec_with(
+        "cancel",
+        "\n[control]\nposition_hz = 0.008\nacceleration_hz = 1.0\nleak_hz = 0.0001\ncancellation = 1.0\n",
+    );
+    let out = stdout(&["robust", path.to_str().unwrap(), "--draws", "500"]);
+    assert!(out.contains("controller (from [control]):"), "{out}");
+    let line = out
+        .lines()
+        .find(|l| l.starts_with("robust stability:"))
+        .unwrap();
+    assert!(
+        line.contains("NOT ROBUST: the closed loop is unstable at")
+            && line.contains("umbilical 1 stiffness x0.7"),
+        "{line}"
+    );
+    assert!(!out.contains("meets the goal robustly"), "{out}");
+    assert!(
+        out.contains("verdict: meets the goal nominally, not robustly")
+            || out.contains("verdict: misses the goal"),
+        "{out}"
+    );
+    std::fs::remove_file(path).ok();
+}
+
+#[test]
+fn the_controller_json_rebuilds_the_loop() {
+    let out = stdout(&["robust", "specs/quad.toml", "--draws", "300", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let shape = |key: &str| {
+        let rows = v[key].as_array().unwrap();
+        (rows.len(), rows[0].as_array().unwrap().len())
+    };
+    // quad.toml: N = 4 modules, so 16 sensor inputs and 8 actuator outputs.
+    assert_eq!(shape("ac"), (12, 12));
+    assert_eq!(shape("bc"), (12, 16));
+    assert_eq!(shape("cc"), (8, 12));
+    assert_eq!(shape("dc"), (8, 16));
+    assert_eq!(v["inputs"].as_array().unwrap().len(), 16);
+    assert_eq!(v["outputs"][7], "F_4z");
+    assert!(
+        v["convention"]
+            .as_str()
+            .unwrap()
+            .contains("u = Cc x_c + Dc y_s")
+    );
+    // quad.toml: 3 umbilicals, 4 modules: 2^(6 + 4 + 3 + 1) vertices are too many, the Monte
+    // Carlo stands in.
+    assert!(v["vertices"].is_null());
+    assert_eq!(v["monte_carlo"]["count"], 300);
+    assert!(v["mu"]["peak_upper"].as_f64().unwrap() < 1.0);
+    assert_eq!(v["robustly_stable"], true);
+    assert_eq!(v["uncertainty_set"].as_array().unwrap().len(), 14);
+}
+
+#[test]
+fn a_set_no_controller_can_meet_is_a_clear_error() {
+    // An actuator that may deliver nothing at all: no controller survives a dead module.
+    let path = spec_with("dead", "\n[robustness]\nactuator_gain = [0.0, 1.0]\n");
+    let out = glimit(&["robust", path.to_str().unwrap(), "--draws", "10"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no controller of the search grid is robustly stable")
+            && err.contains("the actuator gain range alone makes it impossible")
+            && err.contains("the largest set that can be met is"),
+        "{err}"
+    );
+    std::fs::remove_file(path).ok();
+}
+
+#[test]
+fn bad_robustness_tables_are_located_errors() {
+    for (extra, key, message) in [
+        (
+            "stiffness = [1.3, 0.7]",
+            "robustness.stiffness",
+            "the range [1.3, 0.7] is inverted",
+        ),
+        (
+            "damping = []",
+            "robustness.damping",
+            "expected an array of 2 entries, found 0",
+        ),
+        (
+            "actuator_gain = [-0.1, 1.1]",
+            "robustness.actuator_gain[0]",
+            "must not be negative",
+        ),
+        (
+            "mass = [0.0, 1.1]",
+            "robustness.mass[0]",
+            "must be a positive number",
+        ),
+        (
+            "travel_limit = 0",
+            "robustness.travel_limit",
+            "must be a positive number",
+        ),
+        (
+            "cm_offset = -0.01",
+            "robustness.cm_offset",
+            "must not be negative",
+        ),
+        (
+            "stifness = [0.7, 1.3]",
+            "robustness.stifness",
+            "unknown key",
+        ),
+    ] {
+        let path = spec_with("bad", &format!("\n[robustness]\n{extra}\n"));
+        let out = glimit(&["robust", path.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2), "{extra}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        let line = err.lines().next().unwrap_or("");
+        // file:line:col: key: message, the line being the table's entry (after the 45 of the
+        // reference spec and the blank and header lines).
+        assert!(
+            line.contains(&format!(":{key}: ")) || line.contains(&format!(": {key}: ")),
+            "{extra}: {line}"
+        );
+        assert!(line.contains(message), "{extra}: {line}");
+        assert!(line.contains(".toml:"), "{extra}: {line}");
+        std::fs::remove_file(path).ok();
+    }
+}
