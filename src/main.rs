@@ -54,8 +54,8 @@ struct RobustArgs {
     /// Give a runtime parameter a value; repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     set: Vec<(String, f64)>,
-    /// Monte Carlo draws on the exact perturbed plants.
-    #[arg(long, default_value_t = 10_000)]
+    /// Monte Carlo draws on the exact perturbed plants (at least 1).
+    #[arg(long, default_value_t = 10_000, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     draws: usize,
     /// The Monte Carlo's seed (draw i is ChaCha8 stream i of it: reproducible on any
     /// number of threads).
@@ -80,8 +80,8 @@ struct ReportArgs {
     /// Give a runtime parameter a value; repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     set: Vec<(String, f64)>,
-    /// Monte Carlo draws on the exact perturbed plants (report and freq).
-    #[arg(long, default_value_t = 10_000)]
+    /// Monte Carlo draws on the exact perturbed plants (report and freq; at least 1).
+    #[arg(long, default_value_t = 10_000, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     draws: usize,
     /// The Monte Carlo's seed.
     #[arg(long, default_value_t = 1)]
@@ -221,7 +221,11 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
         Task::Case(n) => vec![n],
         Task::Freq => vec![],
     };
-    let total = cases.len() + 3;
+    // The design, the model files (report), each case, the robustness (report, freq).
+    let total = 1
+        + usize::from(matches!(task, Task::Report))
+        + cases.len()
+        + usize::from(!matches!(task, Task::Case(_)));
     report::progress(
         1,
         total,
@@ -322,7 +326,8 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
         out.push_str(&robust::summary(&r, &config));
         let _ = writeln!(
             out,
-            "files: transmissibility.csv, transmissibility.svg, direct.svg, mu.csv, controller.json{}",
+            "files: transmissibility.csv, transmissibility.svg, direct.svg{}, controller.json{}",
+            if r.mu.is_some() { ", mu.csv" } else { "" },
             if matches!(task, Task::Report) {
                 ", model.json, model.m, case1-3.csv, case1-3.svg"
             } else {

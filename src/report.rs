@@ -194,25 +194,37 @@ pub fn freq(a: &Analysis, r: &Assessment, dir: &Path) -> Result<(), Error> {
     }
     csv.push('\n');
     let worst = r.nominal_worst();
+    let envelope = r.envelope();
     for (i, f) in r.grid.iter().enumerate() {
         let mut values = vec![r.open[i]];
         values.extend(r.nominal[i].iter().copied());
         values.push(worst[i]);
-        values.push(r.monte_carlo.envelope.get(i).copied().unwrap_or(f64::NAN));
+        values.push(envelope.get(i).copied().unwrap_or(f64::NAN));
         values.push(goal(*f));
         let _ = write!(csv, "{f}");
         for v in values {
-            let _ = write!(csv, ",{v:e},{:.4}", db_or(v));
+            // A value that does not exist (no stable draw for the envelope) is an empty cell.
+            if v.is_nan() {
+                csv.push_str(",,");
+            } else {
+                let _ = write!(csv, ",{v:e},{:.4}", db_or(v));
+            }
         }
         csv.push('\n');
     }
     std::fs::write(dir.join("transmissibility.csv"), csv)?;
-    if let Some(mu) = &r.mu {
-        let mut csv = String::from("hz,mu_upper,mu_lower\n");
-        for ((f, u), l) in mu.grid.iter().zip(&mu.upper).zip(&mu.lower) {
-            let _ = writeln!(csv, "{f},{u:e},{l:e}");
+    match &r.mu {
+        Some(mu) => {
+            let mut csv = String::from("hz,mu_upper,mu_lower\n");
+            for ((f, u), l) in mu.grid.iter().zip(&mu.upper).zip(&mu.lower) {
+                let _ = writeln!(csv, "{f},{u:e},{l:e}");
+            }
+            std::fs::write(dir.join("mu.csv"), csv)?;
         }
-        std::fs::write(dir.join("mu.csv"), csv)?;
+        // No mu for an unstable nominal loop: no stale file from an earlier run either.
+        None => {
+            std::fs::remove_file(dir.join("mu.csv")).ok();
+        }
     }
     let open = Curve {
         label: "open loop (worst site)",
@@ -225,12 +237,12 @@ pub fn freq(a: &Analysis, r: &Assessment, dir: &Path) -> Result<(), Error> {
         color: BLUE,
     };
     let envelope = Curve {
-        label: "closed loop, Monte Carlo envelope",
+        label: "closed loop, envelope over the uncertainty set",
         points: r
             .grid
             .iter()
             .copied()
-            .zip(r.monte_carlo.envelope.iter().copied())
+            .zip(envelope.iter().copied())
             .collect(),
         color: GREEN,
     };

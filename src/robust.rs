@@ -297,13 +297,14 @@ pub fn summary(a: &Assessment, config: &Config) -> String {
     }
     let _ = writeln!(
         out,
-        "transmissibility, base to platform acceleration at the worst of the centre of mass and {} accelerometers (largest singular value, dB):",
+        "transmissibility, base to platform acceleration at the worst of the centre of mass and {} accelerometers (largest singular value, dB; envelope over the stable draws and vertices):",
         a.sites.len() - 1
     );
     let worst = a.nominal_worst();
+    let envelope = a.envelope();
     for f in [0.01, 0.1, 1.0, 10.0] {
         let n = at(&a.grid, &worst, f);
-        let e = at(&a.grid, &a.monte_carlo.envelope, f);
+        let e = at(&a.grid, &envelope, f);
         let g = db(goal(f));
         let judge = |x: Option<f64>| match x {
             Some(v) if v.is_finite() && db(v) <= g => "meets",
@@ -312,7 +313,7 @@ pub fn summary(a: &Assessment, config: &Config) -> String {
         };
         let _ = writeln!(
             out,
-            "  {f:>6} Hz: nominal {} ({}), Monte Carlo envelope {} ({}), goal {g:6.1}, open loop {}",
+            "  {f:>6} Hz: nominal {} ({}), envelope {} ({}), goal {g:6.1}, open loop {}",
             db_text(n),
             judge(n),
             db_text(e),

@@ -602,3 +602,42 @@ fn classical_margins_match_the_closed_loop_at_their_limits() {
         "no channel of the hand-tuned loop has an upper gain margin"
     );
 }
+
+#[test]
+fn a_small_set_with_room_to_travel_meets_the_goal_robustly() {
+    // The verdict in its positive direction: a tenth of the default set and half a metre of
+    // travel let the design keep a small leak; the verdict is then checked against the
+    // curves it comes from and against one more exact draw evaluated here.
+    let config = common::config_of(&spec_path("glimit.toml"));
+    let ranges = Ranges {
+        travel_limit: 0.5,
+        ..Ranges::default().scaled(0.1)
+    };
+    let d = design(&config, &ranges).unwrap();
+    let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
+    let a = assess(&config, &set, &d.gains, 300, 11).unwrap();
+    let Verdict::MeetsRobustly { margin_db } = a.verdict() else {
+        panic!("{:?} with {:?}", a.verdict(), d.gains);
+    };
+    let envelope = a.envelope();
+    for (f, e) in a.grid.iter().zip(&envelope) {
+        if (0.01..=10.0).contains(f) {
+            assert!(db(*e) <= db(goal(*f)) - margin_db + 1e-9, "{f} Hz");
+        }
+    }
+    let extra = monte_carlo(&set, 1, 12345);
+    let plant = set.plant(&config, &extra[0]).unwrap();
+    let cl = ClosedLoop::new(&plant, &d.controller);
+    let t = glimit::analysis::freq::SiteResponse::new(&cl, &sites(&config)).worst(&a.grid);
+    let worst_excess = a
+        .grid
+        .iter()
+        .zip(&t)
+        .filter(|(f, _)| (0.01..=10.0).contains(*f))
+        .map(|(f, t)| db(*t) - db(goal(*f)))
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        worst_excess < 0.0,
+        "a draw outside the envelope misses by {worst_excess} dB"
+    );
+}

@@ -72,7 +72,7 @@ fn the_reference_spec_is_robust_with_the_default_design() {
             .trim()
             .parse()
             .unwrap();
-        for (label, verdict_at) in [("nominal ", 0), ("envelope ", 1)] {
+        for (label, verdict_at) in [("nominal ", 0), ("), envelope ", 1)] {
             let value: f64 = line
                 .split(label)
                 .nth(1)

@@ -131,7 +131,7 @@ pub enum SpecErrorKind {
         hi: f64,
     },
     /// A `[robustness]` scale range or offset that goes below zero.
-    #[error("must not be negative (a scale factor or an offset), got {0}")]
+    #[error("must not be negative, got {0}")]
     Negative(f64),
     /// No `[[module]]`.
     #[error("the spec has no [[module]]: at least one isolator module is required")]

@@ -59,8 +59,8 @@ pub struct Assessment {
 /// The verdict on the goal.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Verdict {
-    /// The Monte Carlo envelope (and every vertex) stays under the goal over the band, and
-    /// the loop is robustly stable.
+    /// The envelope of the Monte Carlo and of every vertex stays under the goal over the
+    /// band, and the loop is robustly stable.
     MeetsRobustly {
         /// The smallest margin of the envelope (dB).
         margin_db: f64,
@@ -111,6 +111,22 @@ impl Assessment {
             && self.monte_carlo.all_stable()
     }
 
+    /// The envelope over every stable exact plant evaluated: the Monte Carlo draws and the
+    /// vertices (max of both, per frequency); empty when none was evaluated.
+    pub fn envelope(&self) -> Vec<f64> {
+        let mut e = self.monte_carlo.envelope.clone();
+        if let Some(v) = &self.vertices {
+            if e.is_empty() {
+                e = v.envelope.clone();
+            } else {
+                for (x, y) in e.iter_mut().zip(&v.envelope) {
+                    *x = x.max(*y);
+                }
+            }
+        }
+        e
+    }
+
     /// The worst site's nominal transmissibility per frequency.
     pub fn nominal_worst(&self) -> Vec<f64> {
         self.nominal
@@ -138,7 +154,15 @@ impl Assessment {
                 by_db: f64::INFINITY,
             };
         }
-        let (hz, excess) = worst_excess(&self.grid, &self.monte_carlo.envelope);
+        let envelope = self.envelope();
+        if envelope.is_empty() {
+            // No stable draw or vertex was evaluated: nothing shows the goal met robustly.
+            return Verdict::MeetsNominally {
+                hz: f64::NAN,
+                by_db: f64::INFINITY,
+            };
+        }
+        let (hz, excess) = worst_excess(&self.grid, &envelope);
         if excess > 0.0 {
             Verdict::MeetsNominally { hz, by_db: excess }
         } else {

@@ -35,8 +35,8 @@ use crate::reference::Reference;
 /// search prefers gentler gains.
 pub const ENOUGH_MARGIN_DB: f64 = 6.0;
 
-/// The mu upper bound a design must stay below: 1 with 5 % to spare for the first-order
-/// LFT of the mass and centre-of-mass parameters.
+/// The mu upper bound a design must stay below: 1 with 5 % to spare for what the LFT covers
+/// only to first order (the centre of mass, and products of the mass with the others).
 pub const MU_LIMIT: f64 = 0.95;
 
 /// Monte Carlo draws a candidate must survive when the box has too many vertices.
