@@ -344,7 +344,65 @@ fn load(path: &Path, set: &[(String, f64)]) -> Result<(Spec, glimit::Config), Ve
     let lines = |e: glimit::spec::SpecErrors| e.iter().map(|e| e.to_string()).collect::<Vec<_>>();
     let spec = Spec::from_path(path).map_err(lines)?;
     let config = spec.resolve_with(set).map_err(lines)?;
+    for p in spec.unused_parameters() {
+        eprintln!(
+            "warning: {}:{}:{}: parameters.{}: declared but no key uses it (`--set {}` is refused)",
+            path.display(),
+            p.location.line,
+            p.location.col,
+            p.name,
+            p.name
+        );
+    }
+    for w in warnings(&config) {
+        eprintln!("warning: {}: {w}", path.display());
+    }
     Ok((spec, config))
+}
+
+/// The condition number above which a sensor or actuator map is reported ill-conditioned.
+const CONDITION_WARNING: f64 = 1e6;
+
+/// What an engineer should know about a configuration that is legal but suspect: one line
+/// each, on stderr, never an error.
+fn warnings(config: &glimit::Config) -> Vec<String> {
+    let mut out = Vec::new();
+    for (i, u) in config.umbilicals.iter().enumerate() {
+        for (what, m, unit) in [
+            ("stiffness", &u.stiffness, "N/m"),
+            ("damping", &u.damping, "N s/m"),
+        ] {
+            let sym = (m + m.transpose()) * 0.5;
+            let min = sym.symmetric_eigenvalues().min();
+            if min < 0.0 {
+                out.push(format!(
+                    "umbilical {}: the {what} is negative in some direction (smallest eigenvalue {min:.4e} {unit}): a negative scale or coefficient",
+                    i + 1
+                ));
+            }
+        }
+    }
+    let Ok(reference) = Reference::new(config.clone()) else {
+        return out;
+    };
+    let m = Matrices::from_reference(&reference);
+    for (what, c) in glimit::analysis::control::conditioning(&m) {
+        if c > CONDITION_WARNING {
+            out.push(format!(
+                "the {what} map is ill-conditioned (condition number {}, above {CONDITION_WARNING:e}): nearly colocated modules; its pseudo-inverse amplifies errors as much",
+                if c.is_finite() { format!("{c:.2e}") } else { String::from("unbounded") }
+            ));
+        }
+    }
+    if let Ok(eig) = glimit::analysis::eigen::eigenvalues(&m.a) {
+        let re = glimit::analysis::eigen::spectral_abscissa(&eig);
+        if re > 1e-9 {
+            out.push(format!(
+                "the open-loop plant A_p is unstable (largest real part {re:.4e} 1/s)"
+            ));
+        }
+    }
+    out
 }
 
 /// The text `glimit model` prints, or its error lines.
@@ -353,6 +411,16 @@ fn model(args: &ModelArgs) -> Result<String, Vec<String>> {
     let file = args.spec.display().to_string();
     let mut reference = Reference::new(config).map_err(|e| vec![format!("{file}: {e}")])?;
     if let Some(theta) = args.theta {
+        if theta.amax() > 0.1 {
+            eprintln!(
+                "warning: --theta {}: beyond 0.1 rad, outside the small-angle range the TM's first-order attitude terms assume",
+                theta
+                    .iter()
+                    .map(|x| x.to_string())
+                    .collect::<Vec<_>>()
+                    .join(",")
+            );
+        }
         reference = reference
             .at_attitude(theta)
             .map_err(|e| vec![format!("{file}: {e}")])?;

@@ -94,7 +94,7 @@ fn unknown_and_bad_overrides_are_errors() {
     assert_eq!(out.status.code(), Some(2));
     assert_eq!(
         String::from_utf8(out.stderr).unwrap(),
-        "error: specs/glimit-symbolic.toml:1:1: --set masss: `masss` names no runtime parameter \
+        "error: specs/glimit-symbolic.toml: --set masss: `masss` names no runtime parameter \
          used by this spec\n"
     );
     let out = run(&["model", "specs/glimit-symbolic.toml", "--set", "mass=-3"]);

@@ -205,7 +205,12 @@ fn run_checked(args: &[String]) -> (Output, Duration) {
     );
     assert!(!stderr.contains("panicked"), "`{cmd}` panicked:\n{stderr}");
     if code == Some(2) {
-        assert!(stderr.starts_with("error: "), "`{cmd}`: {stderr}");
+        // Warnings (one line each) may come first; then the error.
+        let first = stderr.lines().find(|l| !l.starts_with("warning: "));
+        assert!(
+            first.is_some_and(|l| l.starts_with("error: ")),
+            "`{cmd}`: {stderr}"
+        );
     }
     let bad = non_finite(&stdout);
     assert!(
@@ -651,6 +656,86 @@ fn output_errors_name_the_output_not_the_spec() {
             "error: {}: cannot write the output: ",
             out_dir.join("model.json").display()
         )),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn suspect_configurations_get_one_line_warnings_and_keep_their_exit_code() {
+    let dir = temp_dir("warnings");
+    let (_, stderr, code) = run_on(&dir, "reference.toml", &reference(), &["model"]);
+    assert_eq!(
+        (code, stderr.as_str()),
+        (Some(0), ""),
+        "the reference spec is not suspect"
+    );
+    let negative = reference().replace(
+        "damping = [0.30, 0.25, 0.35]",
+        "damping = [0.30, 0.25, 0.35]\nstiffness_scale = -5.0",
+    );
+    let (_, stderr, code) = run_on(&dir, "negative.toml", &negative, &["model"]);
+    assert_eq!(code, Some(0));
+    assert!(
+        stderr.contains("warning: ")
+            && stderr.contains("umbilical 1: the stiffness is negative in some direction")
+            && stderr.contains("the open-loop plant A_p is unstable"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.lines().all(|l| l.starts_with("warning: ")),
+        "{stderr}"
+    );
+    let colocated = corpus()
+        .into_iter()
+        .find(|(name, _)| name == "near-colocated")
+        .unwrap()
+        .1;
+    let (_, stderr, code) = run_on(&dir, "colocated.toml", &colocated, &["model"]);
+    assert_eq!(code, Some(0));
+    assert!(
+        stderr.contains("map is ill-conditioned (condition number"),
+        "{stderr}"
+    );
+    let (_, stderr, code) = run_on(
+        &dir,
+        "theta.toml",
+        &reference(),
+        &["model", "--theta", "0.2,0,0"],
+    );
+    assert_eq!(code, Some(0));
+    assert!(stderr.contains("beyond 0.1 rad"), "{stderr}");
+    let (_, stderr, _) = run_on(
+        &dir,
+        "theta-small.toml",
+        &reference(),
+        &["model", "--theta", "0.05,0,0"],
+    );
+    assert!(!stderr.contains("beyond 0.1 rad"), "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn an_unused_parameter_is_a_warning_and_setting_it_is_refused() {
+    let dir = temp_dir("unused");
+    // A [parameters] table before [platform] (top-level keys precede tables in TOML).
+    let text = reference();
+    let at = text.find("[platform]").unwrap();
+    let text = format!(
+        "{}[parameters]\nspare = 2.0\n\n{}",
+        &text[..at],
+        &text[at..]
+    );
+    let (_, stderr, code) = run_on(&dir, "unused.toml", &text, &["model"]);
+    assert_eq!(code, Some(0));
+    assert!(
+        stderr.contains("parameters.spare: declared but no key uses it (`--set spare` is refused)"),
+        "{stderr}"
+    );
+    let (_, stderr, code) = run_on(&dir, "unused.toml", &text, &["model", "--set", "spare=3"]);
+    assert_eq!(code, Some(2));
+    assert!(
+        stderr.contains("unused.toml: --set spare: `spare` names no runtime parameter used by this spec (it is declared in [parameters], but no key uses it)"),
         "{stderr}"
     );
     std::fs::remove_dir_all(&dir).ok();

@@ -141,6 +141,37 @@ fn pinv(m: &DMatrix<f64>, what: &'static str) -> Result<DMatrix<f64>, ControlErr
         .map_err(|_| ControlError::RankDeficient(what))
 }
 
+/// The condition number `sigma_max / sigma_min` of a map (infinite when rank-deficient or
+/// when the SVD does not converge).
+fn condition(m: &DMatrix<f64>) -> f64 {
+    match nalgebra::linalg::SVD::try_new(m.clone(), false, false, f64::EPSILON, 10_000) {
+        Some(svd) => {
+            let (smax, smin) = svd
+                .singular_values
+                .iter()
+                .fold((0.0f64, f64::INFINITY), |(a, b), s| (a.max(*s), b.min(*s)));
+            if smin > 0.0 {
+                smax / smin
+            } else {
+                f64::INFINITY
+            }
+        }
+        None => f64::INFINITY,
+    }
+}
+
+/// The condition numbers of the three maps the controller inverts: the position-sensor map
+/// `T_X^P` (eq. 74), the accelerometer map `T_X^A` (eq. 69) and the actuator map (the lower
+/// half of B_2p). A large one (nearly colocated modules) means a pseudo-inverse that
+/// amplifies sensor noise and model errors by as much.
+pub fn conditioning(m: &Matrices) -> [(&'static str, f64); 3] {
+    [
+        ("position-sensor", condition(&m.position_sensor)),
+        ("accelerometer", condition(&m.accel_sensor)),
+        ("actuator", condition(&m.b2.rows(6, 6).into_owned())),
+    ]
+}
+
 impl Controller {
     /// The controller for a model's matrices, with the given loops closed.
     pub fn design(m: &Matrices, gains: &Gains, loops: Loops) -> Result<Controller, ControlError> {

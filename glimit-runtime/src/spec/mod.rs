@@ -338,6 +338,16 @@ impl Spec {
         out
     }
 
+    /// The `[parameters]` entries that no key uses. They are accepted (the CLI warns), and
+    /// `--set` on one is refused like any name the spec does not use: it would change nothing.
+    pub fn unused_parameters(&self) -> Vec<&Parameter> {
+        let used = self.parameter_names();
+        self.parameters
+            .iter()
+            .filter(|p| !used.contains(&p.name.as_str()))
+            .collect()
+    }
+
     /// The names of the runtime parameters the spec uses, each once, in first-use order.
     pub fn parameter_names(&self) -> Vec<&str> {
         let mut names: Vec<&str> = Vec::new();

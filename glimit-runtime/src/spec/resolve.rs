@@ -219,14 +219,20 @@ impl Spec {
             .filter(|(name, _)| !used.contains(&name.as_str()))
             .map(|(name, _)| SpecError {
                 file: self.file.clone(),
+                // A command-line value has no position in the file.
                 location: Location {
-                    line: 1,
-                    col: 1,
                     key: format!("--set {name}"),
+                    ..Location::file()
                 },
                 kind: SpecErrorKind::UnknownParameter {
                     name: name.clone(),
-                    context: String::from("runtime parameter used by this spec"),
+                    context: if self.parameters.iter().any(|p| &p.name == name) {
+                        String::from(
+                            "runtime parameter used by this spec (it is declared in [parameters], but no key uses it)",
+                        )
+                    } else {
+                        String::from("runtime parameter used by this spec")
+                    },
                 },
             })
             .collect();
