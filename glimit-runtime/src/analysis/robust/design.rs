@@ -52,7 +52,10 @@ pub const DESIGN_SEED: u64 = 0x6c_696d_6974; // "limit"
 pub const CANCELLATION: [f64; 4] = [0.0, 0.25, 0.5, 0.75];
 /// Position corners (Hz).
 pub const POSITION_HZ: [f64; 6] = [0.002, 0.003, 0.004, 0.005, 0.006, 0.008];
-/// Acceleration-loop bandwidths (Hz).
+/// Acceleration-loop bandwidths (Hz). Capped at 8 Hz on purpose: the nominal margin keeps
+/// improving with bandwidth (a 16 Hz loop with 90 % cancellation reaches -0.4 dB on the
+/// reference spec against -1.4 dB at 8 Hz), but the delay margin falls as 1/bandwidth
+/// (31 ms at 8 Hz) and the loop must run sampled on a processor.
 pub const ACCELERATION_HZ: [f64; 6] = [0.5, 1.0, 2.0, 3.0, 5.0, 8.0];
 /// Leak corners (Hz), in increasing order: 1e-4 to 5e-2 at about 3 per decade.
 pub const LEAK_HZ: [f64; 9] = [1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2];
