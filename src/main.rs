@@ -54,13 +54,8 @@ struct RobustArgs {
     /// Give a runtime parameter a value; repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     set: Vec<(String, f64)>,
-    /// Monte Carlo draws on the exact perturbed plants (at least 1).
-    #[arg(long, default_value_t = 10_000, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
-    draws: usize,
-    /// The Monte Carlo's seed (draw i is ChaCha8 stream i of it: reproducible on any
-    /// number of threads).
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
+    #[command(flatten)]
+    sampling: Sampling,
     /// Print the controller JSON (state space, gains, set, margins) instead of the summary.
     #[arg(long)]
     json: bool,
@@ -80,10 +75,18 @@ struct ReportArgs {
     /// Give a runtime parameter a value; repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     set: Vec<(String, f64)>,
-    /// Monte Carlo draws on the exact perturbed plants (report and freq; at least 1).
+    #[command(flatten)]
+    sampling: Sampling,
+}
+
+/// The Monte Carlo over the declared uncertainty set.
+#[derive(Args)]
+struct Sampling {
+    /// Monte Carlo draws on the exact perturbed plants (at least 1).
     #[arg(long, default_value_t = 10_000, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     draws: usize,
-    /// The Monte Carlo's seed.
+    /// The Monte Carlo's seed (draw i is ChaCha8 stream i of it: reproducible on any
+    /// number of threads).
     #[arg(long, default_value_t = 1)]
     seed: u64,
 }
@@ -315,7 +318,8 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
             total,
             "robustness: mu, vertices, Monte Carlo, travel, transmissibility",
         );
-        let r = report::assessment(&a, &config, args.draws, args.seed).map_err(|e| fail(&e))?;
+        let r = report::assessment(&a, &config, args.sampling.draws, args.sampling.seed)
+            .map_err(|e| fail(&e))?;
         report::freq(&a, &r, &dir).map_err(written)?;
         let controller = dir.join("controller.json");
         std::fs::write(
@@ -557,7 +561,14 @@ fn robust_command(args: &RobustArgs) -> Result<String, Vec<String>> {
     let chosen = robust::controller(&spec, &config, &ranges).map_err(|e| fail(&e))?;
     report::progress(2, 2, "mu, vertices, Monte Carlo, travel");
     let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
-    let a = assess(&config, &set, &chosen.gains, args.draws, args.seed).map_err(|e| fail(&e))?;
+    let a = assess(
+        &config,
+        &set,
+        &chosen.gains,
+        args.sampling.draws,
+        args.sampling.seed,
+    )
+    .map_err(|e| fail(&e))?;
     if let Some(path) = &args.mu_samples {
         let lft = Lft::new(&config, &set, &a.controller).map_err(|e| fail(&e))?;
         let grid = mu_grid(&lft).map_err(|e| fail(&e))?;

@@ -219,3 +219,19 @@ fn bad_robustness_tables_are_located_errors() {
         std::fs::remove_file(path).ok();
     }
 }
+
+#[test]
+fn the_travel_verdict_says_exceeds_when_it_does() {
+    // The hand-tuned gains: a 1 micro-g bias takes 13.8 mm, past the 10 mm default limit.
+    let path = spec_with(
+        "travel",
+        "\n[control]\nposition_hz = 0.008\nacceleration_hz = 1.0\nleak_hz = 0.0001\ncancellation = 1.0\n",
+    );
+    let out = stdout(&["robust", path.to_str().unwrap(), "--draws", "50"]);
+    let line = out.lines().find(|l| l.starts_with("travel (")).unwrap();
+    assert!(
+        line.contains("accelerometer bias 13.8") && line.contains("mm (EXCEEDS the limit"),
+        "{line}"
+    );
+    std::fs::remove_file(path).ok();
+}

@@ -138,6 +138,25 @@ pub struct Trace {
 }
 
 impl Trace {
+    /// A run's trace: the rows of the output matrices beyond the times reached (a run that
+    /// diverged stops early) dropped.
+    fn finished(
+        time: Vec<f64>,
+        sensors: DMatrix<f64>,
+        displacement: DMatrix<f64>,
+        diverged_at: Option<f64>,
+    ) -> Trace {
+        let mut trace = Trace {
+            time,
+            sensors,
+            displacement,
+            diverged_at,
+        };
+        let rows = trace.time.len();
+        trace.truncate(rows);
+        trace
+    }
+
     /// The first `rows` rows of the trace.
     fn truncate(&mut self, rows: usize) {
         if rows < self.sensors.nrows() {
@@ -284,15 +303,7 @@ pub fn linear(cl: &ClosedLoop, scenario: &Scenario<'_>) -> Result<Trace, Simulat
         let bu = &bd_u * &u;
         x = ad * x + bd_w * w + SMatrix::<f64, 24, 1>::from_column_slice(bu.as_slice());
     }
-    let mut trace = Trace {
-        time,
-        sensors,
-        displacement,
-        diverged_at,
-    };
-    let rows = trace.time.len();
-    trace.truncate(rows);
-    Ok(trace)
+    Ok(Trace::finished(time, sensors, displacement, diverged_at))
 }
 
 fn finite<'a>(mut xs: impl Iterator<Item = &'a f64>) -> bool {
@@ -455,15 +466,7 @@ pub fn nonlinear(truth: &TruthModel, k: &Controller, scenario: &Scenario<'_>) ->
             s = next;
         }
     }
-    let mut trace = Trace {
-        time,
-        sensors,
-        displacement,
-        diverged_at,
-    };
-    let rows = trace.time.len();
-    trace.truncate(rows);
-    trace
+    Trace::finished(time, sensors, displacement, diverged_at)
 }
 
 /// The RK4 substeps per output step `h` that keep `h_sub * rho <= 1/4`, `rho` the largest
