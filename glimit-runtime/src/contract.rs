@@ -559,9 +559,65 @@ pub const CLOSED_LOOP: [Derived; 4] = [
     },
 ];
 
+/// A part of a signal vector: a fixed list of signals, or a per-module family (2N).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Block {
+    /// The same signals for any N.
+    Fixed(&'static [Signal]),
+    /// Two signals per module.
+    PerModule(PerModule),
+}
+
+impl Block {
+    /// The number of signals for N modules.
+    pub const fn count(&self, modules: usize) -> usize {
+        match self {
+            Block::Fixed(s) => s.len(),
+            Block::PerModule(_) => 2 * modules,
+        }
+    }
+}
+
+/// A named group of a system's inputs or outputs (MATLAB's `InputGroup`, `OutputGroup`) and
+/// its signals. A signal vector is a list of them, in order: its names, units and groups
+/// all come from that one list.
+pub type Grouped = (&'static str, Block);
+
+/// The plant's inputs `[w; u]` (eq. 76).
+pub const PLANT_INPUTS: [Grouped; 2] = [
+    ("w", Block::Fixed(&DISTURBANCES)),
+    ("u", Block::PerModule(CONTROLS)),
+];
+
+/// The plant's outputs `y_p = [dP; X'']` (eq. 76).
+pub const PLANT_OUTPUTS: [Grouped; 2] = [
+    ("dP", Block::PerModule(POSITIONS)),
+    ("Xddot", Block::Fixed(&ACCELERATIONS)),
+];
+
+/// The sensor outputs `y_s = [dP; A]` (eqs. 69, 74), the controller's inputs.
+pub const SENSOR_OUTPUTS: [Grouped; 2] = [
+    ("dP", Block::PerModule(POSITIONS)),
+    ("accel", Block::PerModule(ACCELEROMETERS)),
+];
+
+/// The controller's outputs u.
+pub const CONTROLLER_OUTPUTS: [Grouped; 1] = [("u", Block::PerModule(CONTROLS))];
+
+/// The closed loop's inputs w.
+pub const CLOSED_LOOP_INPUTS: [Grouped; 1] = [("w", Block::Fixed(&DISTURBANCES))];
+
+/// The closed loop's outputs `y_cl = [dP; A; X''_inertial; u]`.
+pub const CLOSED_LOOP_OUTPUTS: [Grouped; 4] = [
+    SENSOR_OUTPUTS[0],
+    SENSOR_OUTPUTS[1],
+    ("Xddot_inertial", Block::Fixed(&INERTIAL_ACCELERATIONS)),
+    CONTROLLER_OUTPUTS[0],
+];
+
 #[cfg(feature = "alloc")]
 mod names {
-    use super::{PerModule, Signal};
+    use super::{Block, Grouped, PerModule, Signal};
     use alloc::format;
     use alloc::string::String;
     use alloc::vec::Vec;
@@ -580,6 +636,20 @@ mod names {
         }
     }
 
+    impl Block {
+        /// Names and units of the block's signals for N modules.
+        pub fn signals(&self, modules: usize) -> Vec<(String, &'static str)> {
+            match self {
+                Block::Fixed(s) => owned(s),
+                Block::PerModule(family) => family
+                    .names(modules)
+                    .into_iter()
+                    .map(|n| (n, family.unit))
+                    .collect(),
+            }
+        }
+    }
+
     /// Names and units of a signal vector, as owned pairs.
     pub fn owned(signals: &[Signal]) -> Vec<(String, &'static str)> {
         signals
@@ -588,33 +658,32 @@ mod names {
             .collect()
     }
 
-    /// The inputs of the plant `[w; u]`: names and units.
+    /// Names and units of the signals of `groups`, in order.
+    pub fn signals(groups: &[Grouped], modules: usize) -> Vec<(String, &'static str)> {
+        groups
+            .iter()
+            .flat_map(|(_, b)| b.signals(modules))
+            .collect()
+    }
+
+    /// The inputs of the plant `[w; u]`: names and units ([`super::PLANT_INPUTS`]).
     pub fn inputs(modules: usize) -> Vec<(String, &'static str)> {
-        let mut v = owned(&super::DISTURBANCES);
-        v.extend(with_unit(&super::CONTROLS, modules));
-        v
+        signals(&super::PLANT_INPUTS, modules)
     }
 
     /// The outputs y_p = [dP; X''] of the plant: names and units.
     pub fn plant_outputs(modules: usize) -> Vec<(String, &'static str)> {
-        let mut v = with_unit(&super::POSITIONS, modules);
-        v.extend(owned(&super::ACCELERATIONS));
-        v
+        signals(&super::PLANT_OUTPUTS, modules)
     }
 
     /// The sensor outputs y_s = [dP; A]: names and units.
     pub fn sensor_outputs(modules: usize) -> Vec<(String, &'static str)> {
-        let mut v = with_unit(&super::POSITIONS, modules);
-        v.extend(with_unit(&super::ACCELEROMETERS, modules));
-        v
+        signals(&super::SENSOR_OUTPUTS, modules)
     }
 
     /// The outputs of the closed loop `y_cl = [dP; A; X''_inertial; u]`: names and units.
     pub fn closed_loop_outputs(modules: usize) -> Vec<(String, &'static str)> {
-        let mut v = sensor_outputs(modules);
-        v.extend(owned(&super::INERTIAL_ACCELERATIONS));
-        v.extend(with_unit(&super::CONTROLS, modules));
-        v
+        signals(&super::CLOSED_LOOP_OUTPUTS, modules)
     }
 
     /// The states of the closed loop `[x_p; x_c]`: names and units.
@@ -626,21 +695,14 @@ mod names {
 
     /// The 2N controls u: names and units.
     pub fn controls(modules: usize) -> Vec<(String, &'static str)> {
-        with_unit(&super::CONTROLS, modules)
-    }
-
-    fn with_unit(family: &PerModule, modules: usize) -> Vec<(String, &'static str)> {
-        family
-            .names(modules)
-            .into_iter()
-            .map(|n| (n, family.unit))
-            .collect()
+        signals(&super::CONTROLLER_OUTPUTS, modules)
     }
 }
 
 #[cfg(feature = "alloc")]
 pub use names::{
-    closed_loop_outputs, closed_loop_states, controls, inputs, owned, plant_outputs, sensor_outputs,
+    closed_loop_outputs, closed_loop_states, controls, inputs, owned, plant_outputs,
+    sensor_outputs, signals,
 };
 
 #[cfg(test)]
@@ -706,6 +768,28 @@ mod tests {
         assert_eq!(closed_loop_outputs(3).len(), SIX_N_6.of(3, 0));
         assert_eq!(closed_loop_states().len(), N24.of(3, 2));
         assert_eq!(controls(3).len(), CONTROLLER[2].rows.of(3, 2));
+    }
+
+    #[test]
+    fn signal_groups_have_the_sizes_of_the_matrices() {
+        let count = |groups: &[Grouped], n: usize| -> usize {
+            groups.iter().map(|(_, b)| b.count(n)).sum()
+        };
+        let rows = |key: &str| matrix(key).unwrap().rows;
+        let cols = |key: &str| matrix(key).unwrap().cols;
+        for n in [1, 3, 4] {
+            assert_eq!(
+                count(&PLANT_INPUTS, n),
+                cols("b1").of(n, 0) + cols("b2").of(n, 0)
+            );
+            assert_eq!(count(&PLANT_OUTPUTS, n), rows("c").of(n, 0));
+            assert_eq!(count(&SENSOR_OUTPUTS, n), rows("c_sensor").of(n, 0));
+            assert_eq!(count(&SENSOR_OUTPUTS, n), CONTROLLER[1].cols.of(n, 0));
+            assert_eq!(count(&CONTROLLER_OUTPUTS, n), CONTROLLER[2].rows.of(n, 0));
+            assert_eq!(count(&CLOSED_LOOP_INPUTS, n), CLOSED_LOOP[1].cols.of(n, 0));
+            assert_eq!(count(&CLOSED_LOOP_OUTPUTS, n), CLOSED_LOOP[2].rows.of(n, 0));
+        }
+        assert_eq!(STATES.len() + CONTROLLER_STATES.len(), N24.of(3, 2));
     }
 
     #[test]

@@ -9,7 +9,8 @@ use nalgebra::DMatrix;
 use serde::ser::{SerializeMap, SerializeSeq};
 use serde::{Serialize, Serializer};
 
-use super::{ExportError, GLIMIT_VERSION, Systems, finite_contract, umbilical_count};
+use super::{ExportError, GLIMIT_VERSION, finite_contract, umbilical_count};
+use crate::contract;
 use crate::matrices::{FactorPair, Matrices};
 use crate::model::IsolatorModel;
 
@@ -55,13 +56,14 @@ impl Meta {
     /// The `meta` object for the matrices `m`: provenance, N, U, and the names and units of
     /// the states, inputs and outputs (with their groups), all from [`crate::contract`].
     pub fn value(&self, m: &Matrices) -> serde_json::Value {
-        let s = Systems::new(m, None);
+        let n = m.module_count();
         let signals = |v: &[(String, &str)]| -> Vec<serde_json::Value> {
             v.iter()
                 .map(|(n, u)| serde_json::json!({"name": n, "unit": u}))
                 .collect()
         };
-        let grouped = |v: &[(String, &str)], groups: &[super::Group]| -> Vec<serde_json::Value> {
+        let grouped = |groups: &[contract::Grouped]| -> Vec<serde_json::Value> {
+            let (v, groups) = super::system::grouped(groups, n);
             groups
                 .iter()
                 .flat_map(|g| {
@@ -85,10 +87,10 @@ impl Meta {
             "umbilicals": umbilical_count(m),
             "theta_rad": self.theta,
             "set": set,
-            "states": signals(&s.plant.states),
-            "inputs": grouped(&s.plant.inputs, &s.plant.input_groups),
-            "outputs": grouped(&s.plant.outputs, &s.plant.output_groups),
-            "sensor_outputs": grouped(&s.sensor.outputs, &s.sensor.output_groups),
+            "states": signals(&contract::owned(&contract::STATES)),
+            "inputs": grouped(&contract::PLANT_INPUTS),
+            "outputs": grouped(&contract::PLANT_OUTPUTS),
+            "sensor_outputs": grouped(&contract::SENSOR_OUTPUTS),
         })
     }
 }

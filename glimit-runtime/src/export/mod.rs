@@ -34,6 +34,7 @@ mod json;
 mod matlab;
 mod npz;
 mod python;
+mod script;
 mod system;
 
 use alloc::string::String;
@@ -118,6 +119,18 @@ fn finite_contract(m: &crate::Matrices) -> Result<(), ExportError> {
     for (key, pair) in m.named_factors() {
         finite(&alloc::format!("uncertainty.{key}.left"), &pair.left)?;
         finite(&alloc::format!("uncertainty.{key}.right"), &pair.right)?;
+    }
+    Ok(())
+}
+
+/// Every contract matrix and factor of `m` and every matrix of its own of a system of
+/// `systems` (the controller's, the closed loop's) is finite.
+fn finite_exports(m: &crate::Matrices, systems: &Systems) -> Result<(), ExportError> {
+    finite_contract(m)?;
+    for s in systems.all() {
+        for (d, x) in s.own_matrices() {
+            finite(d.key, x)?;
+        }
     }
     Ok(())
 }

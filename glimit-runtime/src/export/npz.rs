@@ -15,7 +15,7 @@ use alloc::vec::Vec;
 
 use nalgebra::DMatrix;
 
-use super::{ExportError, Meta, Systems, finite, finite_contract};
+use super::{ExportError, Meta, Systems, finite_exports};
 use crate::matrices::Matrices;
 
 /// The `.npz` bytes of `m` and `systems`, with `meta` when given; or which entry is not
@@ -27,7 +27,7 @@ use crate::matrices::Matrices;
 /// `S.input_names`, `S.output_names` and the same with `_units` (1-d unicode arrays), and
 /// `meta` (a 0-d unicode array holding the JSON of [`Meta::value`]).
 pub fn npz(m: &Matrices, systems: &Systems, meta: Option<&Meta>) -> Result<Vec<u8>, ExportError> {
-    finite_contract(m)?;
+    finite_exports(m, systems)?;
     let mut zip = Zip::default();
     for (key, x) in m.named() {
         zip.add(&format!("{key}.npy"), &npy_f64(x))?;
@@ -41,7 +41,6 @@ pub fn npz(m: &Matrices, systems: &Systems, meta: Option<&Meta>) -> Result<Vec<u
     }
     for s in systems.all() {
         for (d, x) in s.own_matrices() {
-            finite(d.key, x)?;
             zip.add(&format!("{}.npy", d.key), &npy_f64(x))?;
         }
         for (what, signals) in [

@@ -2,7 +2,6 @@
 //! groups, all taken from [`crate::contract`].
 
 use alloc::string::String;
-use alloc::vec;
 use alloc::vec::Vec;
 use core::ops::Range;
 
@@ -22,11 +21,44 @@ pub struct Group {
     pub range: Range<usize>,
 }
 
-const fn group(name: &'static str, start: usize, len: usize) -> Group {
-    Group {
-        name,
-        range: start..start + len,
+/// The signals of `groups` for N modules, with their [`Group`]s: sizes, names, units and
+/// groups all from the one list of the contract.
+pub(super) fn grouped(
+    groups: &[contract::Grouped],
+    modules: usize,
+) -> (Vec<(String, &'static str)>, Vec<Group>) {
+    let mut signals = Vec::new();
+    let mut out = Vec::with_capacity(groups.len());
+    for (name, block) in groups {
+        let start = signals.len();
+        signals.extend(block.signals(modules));
+        out.push(Group {
+            name,
+            range: start..signals.len(),
+        });
     }
+    (signals, out)
+}
+
+/// `[blocks...]` side by side (`horizontal`) or stacked.
+fn concat(blocks: &[&DMatrix<f64>], horizontal: bool) -> DMatrix<f64> {
+    let (rows, cols) = if horizontal {
+        (blocks[0].nrows(), blocks.iter().map(|b| b.ncols()).sum())
+    } else {
+        (blocks.iter().map(|b| b.nrows()).sum(), blocks[0].ncols())
+    };
+    let mut out = DMatrix::zeros(rows, cols);
+    let mut at = 0;
+    for b in blocks {
+        if horizontal {
+            out.columns_mut(at, b.ncols()).copy_from(b);
+            at += b.ncols();
+        } else {
+            out.rows_mut(at, b.nrows()).copy_from(b);
+            at += b.nrows();
+        }
+    }
+    out
 }
 
 /// A linear system `x' = A x + B u`, `y = C x + D u` with named, unit-carrying signals.
@@ -109,54 +141,57 @@ impl Systems {
     /// The systems of `m`, with the controller `k` (designed from `gains`) when given.
     pub fn new(m: &Matrices, controller: Option<(&Gains, &Controller)>) -> Systems {
         let n = m.module_count();
-        let hcat = |l: &DMatrix<f64>, r: &DMatrix<f64>| {
-            let mut out = DMatrix::zeros(l.nrows(), l.ncols() + r.ncols());
-            out.columns_mut(0, l.ncols()).copy_from(l);
-            out.columns_mut(l.ncols(), r.ncols()).copy_from(r);
-            out
+        let (inputs, input_groups) = grouped(&contract::PLANT_INPUTS, n);
+        let b = concat(&[&m.b1, &m.b2], true);
+        // `sys` and `sys_sensor`: one plant, two output vectors.
+        let plant = |name: &'static str,
+                     what: &'static str,
+                     c: &DMatrix<f64>,
+                     d: [&DMatrix<f64>; 2],
+                     outputs: &[contract::Grouped],
+                     parts: [&'static [&'static str]; 4]| {
+            let (outputs, output_groups) = grouped(outputs, n);
+            NamedSystem {
+                name,
+                what,
+                a: m.a.clone(),
+                b: b.clone(),
+                c: c.clone(),
+                d: concat(&d, true),
+                states: contract::owned(&contract::STATES),
+                inputs: inputs.clone(),
+                outputs,
+                input_groups: input_groups.clone(),
+                output_groups,
+                parts,
+                own: None,
+            }
         };
-        let inputs = contract::inputs(n);
-        let input_groups = vec![group("w", 0, 6), group("u", 6, 2 * n)];
-        let states = contract::owned(&contract::STATES);
-        let plant = NamedSystem {
-            name: "sys",
-            what: "plant of eq. 76: [w; u] -> y_p = [dP; X''] (X'' relative to the base)",
-            a: m.a.clone(),
-            b: hcat(&m.b1, &m.b2),
-            c: m.c.clone(),
-            d: hcat(&m.d1, &m.d2),
-            states: states.clone(),
-            inputs: inputs.clone(),
-            outputs: contract::plant_outputs(n),
-            input_groups: input_groups.clone(),
-            output_groups: vec![group("dP", 0, 2 * n), group("Xddot", 2 * n, 6)],
-            parts: [&["A"], &["B1", "B2"], &["C"], &["D1", "D2"]],
-            own: None,
-        };
-        let sensor_groups = vec![group("dP", 0, 2 * n), group("accel", 2 * n, 2 * n)];
-        let sensor = NamedSystem {
-            name: "sys_sensor",
-            what: "sensor plant, eqs. 69, 74, 76: [w; u] -> y_s = [dP; A] (A inertial)",
-            a: m.a.clone(),
-            b: hcat(&m.b1, &m.b2),
-            c: m.c_sensor.clone(),
-            d: hcat(&m.d1_sensor, &m.d2_sensor),
-            states,
-            inputs,
-            outputs: contract::sensor_outputs(n),
-            input_groups,
-            output_groups: sensor_groups.clone(),
-            parts: [
+        let sensor = plant(
+            "sys_sensor",
+            "sensor plant, eqs. 69, 74, 76: [w; u] -> y_s = [dP; A] (A inertial)",
+            &m.c_sensor,
+            [&m.d1_sensor, &m.d2_sensor],
+            &contract::SENSOR_OUTPUTS,
+            [
                 &["A"],
                 &["B1", "B2"],
                 &["C_sensor"],
                 &["D1_sensor", "D2_sensor"],
             ],
-            own: None,
-        };
+        );
+        let plant = plant(
+            "sys",
+            "plant of eq. 76: [w; u] -> y_p = [dP; X''] (X'' relative to the base)",
+            &m.c,
+            [&m.d1, &m.d2],
+            &contract::PLANT_OUTPUTS,
+            [&["A"], &["B1", "B2"], &["C"], &["D1", "D2"]],
+        );
         let (controller, closed_loop, gains) = match controller {
             None => (None, None, None),
             Some((gains, k)) => {
+                let (outputs, output_groups) = grouped(&contract::CONTROLLER_OUTPUTS, n);
                 let ks = NamedSystem {
                     name: "K",
                     what: "controller: y_s = [dP; A] -> u, x_c' = Ac x_c + Bc y_s, u = Cc x_c + Dc y_s (closed by substitution, no further sign)",
@@ -165,41 +200,28 @@ impl Systems {
                     c: k.cc.clone(),
                     d: k.dc.clone(),
                     states: contract::owned(&contract::CONTROLLER_STATES),
-                    inputs: contract::sensor_outputs(n),
-                    outputs: contract::controls(n),
-                    input_groups: sensor_groups,
-                    output_groups: vec![group("u", 0, 2 * n)],
+                    inputs: sensor.outputs.clone(),
+                    outputs,
+                    input_groups: sensor.output_groups.clone(),
+                    output_groups,
                     parts: [&["Ac"], &["Bc"], &["Cc"], &["Dc"]],
                     own: Some(&contract::CONTROLLER),
                 };
                 let cl = ClosedLoop::new(m, k);
-                let vcat = |blocks: [&DMatrix<f64>; 3]| {
-                    let rows = blocks.iter().map(|b| b.nrows()).sum();
-                    let mut out = DMatrix::zeros(rows, blocks[0].ncols());
-                    let mut at = 0;
-                    for b in blocks {
-                        out.rows_mut(at, b.nrows()).copy_from(b);
-                        at += b.nrows();
-                    }
-                    out
-                };
+                let (inputs, input_groups) = grouped(&contract::CLOSED_LOOP_INPUTS, n);
+                let (outputs, output_groups) = grouped(&contract::CLOSED_LOOP_OUTPUTS, n);
                 let cls = NamedSystem {
                     name: "sys_cl",
                     what: "closed loop of sys_sensor and K: w -> y_cl = [dP; A; X''_inertial; u], state [x_p; x_c]",
-                    c: vcat([&cl.c_sensor, &cl.c_accel, &cl.k_x]),
-                    d: vcat([&cl.d_sensor, &cl.d_accel, &cl.k_w]),
+                    c: concat(&[&cl.c_sensor, &cl.c_accel, &cl.k_x], false),
+                    d: concat(&[&cl.d_sensor, &cl.d_accel, &cl.k_w], false),
                     a: cl.a,
                     b: cl.b,
                     states: contract::closed_loop_states(),
-                    inputs: contract::owned(&contract::DISTURBANCES),
-                    outputs: contract::closed_loop_outputs(n),
-                    input_groups: vec![group("w", 0, 6)],
-                    output_groups: vec![
-                        group("dP", 0, 2 * n),
-                        group("accel", 2 * n, 2 * n),
-                        group("Xddot_inertial", 4 * n, 6),
-                        group("u", 4 * n + 6, 2 * n),
-                    ],
+                    inputs,
+                    outputs,
+                    input_groups,
+                    output_groups,
                     parts: [&["A_cl"], &["B_cl"], &["C_cl"], &["D_cl"]],
                     own: Some(&contract::CLOSED_LOOP),
                 };
