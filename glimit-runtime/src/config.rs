@@ -118,8 +118,16 @@ pub struct Config {
 
 impl Config {
     /// Checks everything the model assumes: a valid body, at least one module, finite
-    /// geometry and coefficients, and an uncertain umbilical that exists.
+    /// geometry and coefficients, an uncertain umbilical that exists, and no number of the
+    /// model at rest beyond f64 ([`Config::check_overflow`]).
     pub fn validate(&self) -> Result<(), ModelError> {
+        self.validate_at(&Vector3::zeros())
+    }
+
+    /// [`Config::validate`] with the overflow check at the attitude `theta` (rad): what a
+    /// model evaluated at `theta` needs. The bound grows with `|theta|`, so this implies
+    /// [`Config::validate`].
+    pub fn validate_at(&self, theta: &Vector3<f64>) -> Result<(), ModelError> {
         self.body.validate()?;
         if self.modules.is_empty() {
             return Err(ModelError::NoModules);
@@ -164,7 +172,7 @@ impl Config {
                 count: self.umbilicals.len(),
             });
         }
-        self.check_overflow(&Vector3::zeros())
+        self.check_overflow(theta)
     }
 
     /// `log2` of a bound on the magnitude of every number the model of this configuration

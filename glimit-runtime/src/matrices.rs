@@ -89,21 +89,26 @@ where
     }
 }
 
-/// [`Matrices::get`] and its `get_mut`, from one list of the fields, each named by its
-/// contract key: the one place where a key meets its field.
+/// `get` by contract key (and, with `mut`, a private `get_mut`) for a struct of
+/// `DMatrix<f64>` fields named by their contract keys, from one list of the fields: the one
+/// place where a key meets its field (here and in `truth::Linearization`).
 macro_rules! by_key {
-    ($($field:ident)*) => {
-        impl Matrices {
-            /// The plain matrix of a contract key (`"minv_k"`), `None` for a key of no
-            /// matrix.
-            pub fn get(&self, key: &str) -> Option<&DMatrix<f64>> {
+    ($(#[$doc:meta])* $ty:ident { $($field:ident)* }) => {
+        impl $ty {
+            $(#[$doc])*
+            pub fn get(&self, key: &str) -> Option<&nalgebra::DMatrix<f64>> {
                 $(if key == stringify!($field) {
                     return Some(&self.$field);
                 })*
                 None
             }
+        }
+    };
+    ($(#[$doc:meta])* $ty:ident { $($field:ident)* } mut) => {
+        $crate::matrices::by_key!($(#[$doc])* $ty { $($field)* });
 
-            fn get_mut(&mut self, key: &str) -> Option<&mut DMatrix<f64>> {
+        impl $ty {
+            fn get_mut(&mut self, key: &str) -> Option<&mut nalgebra::DMatrix<f64>> {
                 $(if key == stringify!($field) {
                     return Some(&mut self.$field);
                 })*
@@ -112,10 +117,14 @@ macro_rules! by_key {
         }
     };
 }
+pub(crate) use by_key;
 
 by_key!(
-    mass_matrix damping_matrix stiffness_matrix minv_k minv_c position_sensor accel_sensor
-    accel_base a b1 b2 c d1 d2 c_sensor d1_sensor d2_sensor
+    /// The plain matrix of a contract key (`"minv_k"`), `None` for a key of no matrix.
+    Matrices {
+        mass_matrix damping_matrix stiffness_matrix minv_k minv_c position_sensor accel_sensor
+        accel_base a b1 b2 c d1 d2 c_sensor d1_sensor d2_sensor
+    } mut
 );
 
 impl Matrices {
@@ -448,6 +457,90 @@ mod tests {
             passed > 0 && rejected > 0,
             "{passed} passed, {rejected} rejected"
         );
+    }
+
+    #[test]
+    fn the_overflow_bound_holds_for_independent_magnitudes_and_attitudes() {
+        // The grid above moves the inertia with the mass and the centre of mass with the
+        // arms, at rest. Here every ingredient has its own magnitude (10^-160 to 10^160),
+        // and the attitude too: whatever the check passes at `theta` evaluates finite and
+        // below the bound there.
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut passed, mut rejected) = (0, 0);
+        for _ in 0..4000 {
+            let mut magnitude = || libm::pow(10.0, -160.0 + 320.0 * uniform());
+            let (mass, arm, k) = (magnitude(), magnitude(), magnitude());
+            let (inertia, cm, damping, th) = (magnitude(), magnitude(), magnitude(), magnitude());
+            let (n, u) = (1 + (uniform() * 6.0) as usize, (uniform() * 4.0) as usize);
+            let mut c = config(n, u, mass, arm, k);
+            c.body.inertia = c.body.inertia / mass * inertia;
+            c.body.cm = c.body.cm / arm * cm;
+            for x in &mut c.umbilicals {
+                x.damping = Matrix3::identity() * damping;
+            }
+            let theta = if uniform() < 0.3 {
+                Vector3::zeros()
+            } else {
+                Vector3::new(th, -0.5 * th, 0.3 * th)
+            };
+            let bound = c.magnitude_bound(&theta);
+            match Reference::new(c).and_then(|r| r.at_attitude(theta)) {
+                Ok(r) => {
+                    passed += 1;
+                    let top = largest(&Matrices::from_reference(&r));
+                    assert!(
+                        top.is_finite() && libm::log2(top) <= bound,
+                        "M {mass:e}, arm {arm:e}, K {k:e}, I {inertia:e}, r_c {cm:e}, \
+                         C {damping:e}, theta {th:e}: 2^{} against 2^{bound}",
+                        libm::log2(top)
+                    );
+                }
+                Err(e) => {
+                    rejected += 1;
+                    assert!(
+                        matches!(
+                            e,
+                            crate::ModelError::Overflow
+                                | crate::ModelError::InertiaNotPositiveDefinite
+                        ),
+                        "{e}"
+                    );
+                }
+            }
+        }
+        assert!(
+            passed > 100 && rejected > 100,
+            "{passed} passed, {rejected} rejected"
+        );
+    }
+
+    #[test]
+    fn the_overflow_check_refuses_no_physical_isolator() {
+        // The direction in which the check's verdict could be wrong for a user: a refusal of
+        // an isolator of any plausible size, in any plausible units (grams and millimetres
+        // included), at any plausible attitude.
+        for mass in [1e-3, 1.0, 25.0, 1e3, 1e6] {
+            for arm in [1e-3, 0.2, 1.0, 1e3] {
+                for k in [1e-3, 10.0, 1e5, 1e9] {
+                    for n in [1, 3, 8] {
+                        let c = config(n, 2, mass, arm, k);
+                        let r = Reference::new(c)
+                            .and_then(|r| r.at_attitude(Vector3::new(0.1, -0.2, 3.0)));
+                        assert!(r.is_ok(), "M {mass}, arm {arm}, K {k}, N {n}: {r:?}");
+                    }
+                }
+            }
+        }
+        // The documented margin: an arm of 1e70 m with unit mass, inertia and stiffness.
+        let mut c = config(3, 2, 1.0, 1e70, 1.0);
+        c.body.inertia = Matrix3::identity();
+        assert_eq!(c.validate(), Ok(()));
     }
 
     #[test]

@@ -112,28 +112,16 @@ pub struct Linearization {
     pub d2_sensor: DMatrix<f64>,
 }
 
-impl Linearization {
+crate::matrices::by_key!(
     /// The matrix of a contract key, `None` for a key the linearization does not give (the
     /// second-order matrices M_X, C_X, K_X and M_X^-1 K_X, M_X^-1 C_X, which a first-order
     /// state-space Jacobian does not separate).
-    pub fn get(&self, key: &str) -> Option<&DMatrix<f64>> {
-        Some(match key {
-            "position_sensor" => &self.position_sensor,
-            "accel_sensor" => &self.accel_sensor,
-            "accel_base" => &self.accel_base,
-            "a" => &self.a,
-            "b1" => &self.b1,
-            "b2" => &self.b2,
-            "c" => &self.c,
-            "d1" => &self.d1,
-            "d2" => &self.d2,
-            "c_sensor" => &self.c_sensor,
-            "d1_sensor" => &self.d1_sensor,
-            "d2_sensor" => &self.d2_sensor,
-            _ => return None,
-        })
+    Linearization {
+        position_sensor accel_sensor accel_base a b1 b2 c d1 d2 c_sensor d1_sensor d2_sensor
     }
+);
 
+impl Linearization {
     /// `(key, matrix)` for every contract matrix the linearization gives, in the
     /// contract's order.
     pub fn named(&self) -> Vec<(&'static str, &DMatrix<f64>)> {

@@ -5,7 +5,7 @@
 
 use alloc::vec::Vec;
 
-use nalgebra::{Complex, SMatrix, Schur};
+use nalgebra::{Complex, ComplexField, SMatrix, Schur};
 
 /// One mode of A_p.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -96,7 +96,7 @@ impl Mode {
     /// The ordering key: 0 for rigid modes, |lambda| otherwise.
     fn magnitude(&self) -> f64 {
         match self {
-            Mode::Oscillatory { eigenvalue, .. } => modulus(eigenvalue),
+            Mode::Oscillatory { eigenvalue, .. } => eigenvalue.modulus(),
             Mode::Real { eigenvalue } => eigenvalue.abs(),
             Mode::Rigid { .. } => 0.0,
         }
@@ -153,20 +153,20 @@ pub fn modes(a: &SMatrix<f64, 12, 12>) -> Result<Vec<Mode>, ModesError> {
     }
     let scale = eig
         .iter()
-        .map(modulus)
+        .map(|l| l.modulus())
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
     let zero = 1e-7 * scale;
     let mut out: Vec<Mode> = Vec::new();
     let mut zeros = 0usize;
     for l in eig.iter() {
-        if modulus(l) <= zero {
+        if l.modulus() <= zero {
             zeros += 1;
         } else if l.im.abs() > zero {
             if l.im > 0.0 {
                 out.push(Mode::Oscillatory {
-                    frequency_hz: modulus(l) / core::f64::consts::TAU,
-                    damping_ratio: -l.re / modulus(l),
+                    frequency_hz: l.modulus() / core::f64::consts::TAU,
+                    damping_ratio: -l.re / l.modulus(),
                     eigenvalue: *l,
                 });
             }
@@ -184,11 +184,6 @@ pub fn modes(a: &SMatrix<f64, 12, 12>) -> Result<Vec<Mode>, ModesError> {
     // modulus.
     out.sort_by(|x, y| x.magnitude().total_cmp(&y.magnitude()));
     Ok(out)
-}
-
-/// |lambda|, without the overflow of `sqrt(re^2 + im^2)` (and without `std`).
-pub(crate) fn modulus(l: &Complex<f64>) -> f64 {
-    libm::hypot(l.re, l.im)
 }
 
 /// D^-1 A D with D diagonal, of powers of 2 (exact), making each row and column of

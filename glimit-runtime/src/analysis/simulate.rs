@@ -362,8 +362,10 @@ pub fn rk4_substeps(truth: &TruthModel, k: &Controller, h: f64) -> usize {
                 .fold(0.0, f64::max)
         },
         |e| {
+            // `ComplexField::modulus`: |lambda| by hypot, without the overflow of
+            // sqrt(re^2 + im^2).
             e.iter()
-                .map(crate::analysis::modes::modulus)
+                .map(|l| nalgebra::ComplexField::modulus(*l))
                 .fold(0.0, f64::max)
         },
     );

@@ -73,7 +73,7 @@ impl Reference {
     /// [`ModelError::Overflow`] when the values are finite but so large that a matrix of the
     /// model would not be ([`Config::check_overflow`]; never a silent NaN).
     pub fn new(config: Config) -> Result<Self, ModelError> {
-        let inertia_inverse = checked(&config)?;
+        let inertia_inverse = checked(&config, &Vector3::zeros())?;
         Ok(Reference {
             config,
             theta: Vector3::zeros(),
@@ -118,8 +118,7 @@ impl Reference {
         let mut config = self.config.clone();
         change(&mut config);
         accept(&config)?;
-        let inertia_inverse = checked(&config)?;
-        config.check_overflow(&self.theta)?;
+        let inertia_inverse = checked(&config, &self.theta)?;
         self.config = config;
         self.inertia_inverse = inertia_inverse;
         Ok(())
@@ -531,9 +530,10 @@ impl Reference {
     }
 }
 
-/// Validates `config` and inverts its inertia: I_M^-1, or why the model cannot be built.
-fn checked(config: &Config) -> Result<Matrix3<f64>, ModelError> {
-    config.validate()?;
+/// Validates `config` for a model evaluated at `theta` and inverts its inertia: I_M^-1, or
+/// why the model cannot be built.
+fn checked(config: &Config, theta: &Vector3<f64>) -> Result<Matrix3<f64>, ModelError> {
+    config.validate_at(theta)?;
     config
         .body
         .inertia

@@ -8,7 +8,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::check::inertia_location;
 use super::error::{Location, SpecError, SpecErrorKind, SpecErrors};
-use super::{Azimuth, Body, Point, Scalar, ScalarValue, Spec, Tensor};
+use super::{Azimuth, Body, ModuleSpec, Point, Scalar, ScalarValue, Spec, Tensor, UmbilicalSpec};
 use crate::config::{Config, Module, RigidBody, Umbilical};
 use crate::error::ModelError;
 use crate::trig::{sincos_deg, sincos_rad};
@@ -125,6 +125,28 @@ impl Resolver<'_, '_> {
             inertia,
         }
     }
+
+    fn module(&mut self, m: &ModuleSpec) -> Module {
+        let (sin, cos) = match &m.azimuth {
+            Azimuth::Degrees(d) => sincos_deg(self.scalar(d, Reach::None)),
+            Azimuth::Radians(a) => sincos_rad(self.scalar(a, Reach::None)),
+        };
+        Module {
+            sin,
+            cos,
+            actuator: self.point(&m.actuator),
+            accelerometer: self.point(&m.accelerometer),
+            position_sensor: self.point(&m.position_sensor),
+        }
+    }
+
+    fn umbilical(&mut self, u: &UmbilicalSpec) -> Umbilical {
+        Umbilical {
+            attach: self.point(&u.attach),
+            stiffness: self.tensor(&u.stiffness, u.stiffness_scale.as_ref()),
+            damping: self.tensor(&u.damping, u.damping_scale.as_ref()),
+        }
+    }
 }
 
 impl Spec {
@@ -152,52 +174,12 @@ impl Spec {
         let platform = r.body(&self.platform);
         let payloads: Vec<RigidBody> = self.payloads.iter().map(|p| r.body(&p.body)).collect();
         let disturbance = r.point(&self.disturbance);
-        let modules = self
-            .modules
-            .iter()
-            .map(|m| {
-                let (sin, cos) = match &m.azimuth {
-                    Azimuth::Degrees(d) => sincos_deg(r.scalar(d, Reach::None)),
-                    Azimuth::Radians(a) => sincos_rad(r.scalar(a, Reach::None)),
-                };
-                Module {
-                    sin,
-                    cos,
-                    actuator: r.point(&m.actuator),
-                    accelerometer: r.point(&m.accelerometer),
-                    position_sensor: r.point(&m.position_sensor),
-                }
-            })
-            .collect();
-        let umbilicals = self
-            .umbilicals
-            .iter()
-            .map(|u| Umbilical {
-                attach: r.point(&u.attach),
-                stiffness: r.tensor(&u.stiffness, u.stiffness_scale.as_ref()),
-                damping: r.tensor(&u.damping, u.damping_scale.as_ref()),
-            })
-            .collect();
+        let modules = self.modules.iter().map(|m| r.module(m)).collect();
+        let umbilicals = self.umbilicals.iter().map(|u| r.umbilical(u)).collect();
         if !r.errors.is_empty() {
             return Err(SpecErrors::sorted(r.errors));
         }
-        // Each body on its own, at its own keys, then the composite.
-        let mut errors = Vec::new();
-        let named = core::iter::once(&self.platform).chain(self.payloads.iter().map(|p| &p.body));
-        let numeric = core::iter::once(&platform).chain(payloads.iter());
-        for (spec_body, body) in named.zip(numeric) {
-            if body.mass > 0.0 && body.mass < f64::MIN_POSITIVE {
-                errors.push(self.error(
-                    &spec_body.mass.location,
-                    SpecErrorKind::SubnormalMass(body.mass),
-                ));
-            } else if let Err(e) = body.validate() {
-                errors.push(self.body_error(spec_body, e));
-            }
-        }
-        if !errors.is_empty() {
-            return Err(SpecErrors::sorted(errors));
-        }
+        self.check_bodies(&platform, &payloads)?;
         let mut bodies = std::vec![platform];
         bodies.extend(payloads);
         let config = Config {
@@ -208,20 +190,49 @@ impl Spec {
             umbilicals,
             uncertain_umbilical: self.uncertain_umbilical,
         };
-        // The overflow check is on magnitudes alone (`Config::check_overflow`): the model is
-        // not evaluated here. An overflow is blamed on the scalar that goes furthest.
-        match config.validate() {
-            Ok(()) => {}
-            Err(ModelError::Overflow) => {
-                let location = r
-                    .extreme
-                    .map_or_else(|| self.platform.location.clone(), |(_, l)| l);
-                let overflow = SpecErrorKind::Model(ModelError::Overflow);
-                return Err(SpecErrors(std::vec![self.error(&location, overflow)]));
+        self.check_config(config, r.extreme.map(|(_, l)| l))
+    }
+
+    /// Each body on its own, at its own keys (the composite is checked with the
+    /// configuration).
+    fn check_bodies(&self, platform: &RigidBody, payloads: &[RigidBody]) -> Result<(), SpecErrors> {
+        let mut errors = Vec::new();
+        let named = core::iter::once(&self.platform).chain(self.payloads.iter().map(|p| &p.body));
+        let numeric = core::iter::once(platform).chain(payloads.iter());
+        for (spec_body, body) in named.zip(numeric) {
+            if body.mass > 0.0 && body.mass < f64::MIN_POSITIVE {
+                errors.push(self.error(
+                    &spec_body.mass.location,
+                    SpecErrorKind::SubnormalMass(body.mass),
+                ));
+            } else if let Err(e) = body.validate() {
+                errors.push(self.body_error(spec_body, e));
             }
-            Err(e) => return Err(SpecErrors(std::vec![self.body_error(&self.platform, e)])),
         }
-        Ok(config)
+        if errors.is_empty() {
+            Ok(())
+        } else {
+            Err(SpecErrors::sorted(errors))
+        }
+    }
+
+    /// The composite configuration as the model needs it. The overflow check is on
+    /// magnitudes alone (`Config::check_overflow`): the model is not evaluated here. An
+    /// overflow is blamed on `extreme`, the scalar that goes furthest towards it.
+    fn check_config(
+        &self,
+        config: Config,
+        extreme: Option<Location>,
+    ) -> Result<Config, SpecErrors> {
+        match config.validate() {
+            Ok(()) => Ok(config),
+            Err(ModelError::Overflow) => {
+                let location = extreme.unwrap_or_else(|| self.platform.location.clone());
+                let overflow = SpecErrorKind::Model(ModelError::Overflow);
+                Err(SpecErrors(std::vec![self.error(&location, overflow)]))
+            }
+            Err(e) => Err(SpecErrors(std::vec![self.body_error(&self.platform, e)])),
+        }
     }
 
     /// [`Spec::resolve`] for the CLI: parameters from `overrides` (`--set`) first, then from

@@ -104,24 +104,6 @@ impl Default for Ranges {
     }
 }
 
-#[cfg(feature = "spec")]
-impl Ranges {
-    /// The ranges of a spec's `[robustness]` table, with [`Ranges::default`] for what it
-    /// omits.
-    pub fn from_spec(spec: &crate::spec::Spec) -> Ranges {
-        let d = Ranges::default();
-        let r = spec.robustness.unwrap_or_default();
-        Ranges {
-            stiffness: r.stiffness.unwrap_or(d.stiffness),
-            damping: r.damping.unwrap_or(d.damping),
-            actuator_gain: r.actuator_gain.unwrap_or(d.actuator_gain),
-            mass: r.mass.unwrap_or(d.mass),
-            cm_offset: r.cm_offset.unwrap_or(d.cm_offset),
-            travel_limit: r.travel_limit.unwrap_or(d.travel_limit),
-        }
-    }
-}
-
 impl Ranges {
     /// The same ranges shrunk (or grown) about their nominal values by `factor`:
     /// `nominal + factor (bound - nominal)`.
