@@ -9,11 +9,11 @@ use proc_macro2::TokenStream;
 use quote::quote;
 use syn::DeriveInput;
 
-use crate::attr::{self, Container};
+use crate::attr::{self, Container, ScalarType};
 use crate::check;
 use crate::ctxt::Ctxt;
 use crate::emit::{self, Dims};
-use crate::graph::Graph;
+use crate::graph::{Graph, Id};
 use crate::tm;
 
 /// The environment variable that overrides `CARGO_MANIFEST_DIR` as the root of spec paths.
@@ -134,6 +134,25 @@ pub fn expand_spec(
             container.spec.span(),
             format!("{file}: the spec's numbers overflow f64 arithmetic when the model is folded"),
         )));
+    }
+    // f32 code holds every literal as an f32: a number of the folded model beyond f32's range
+    // would be an infinite literal (which `Literal` refuses), so it is an error here.
+    if checked.scalar == ScalarType::F32 {
+        let emitted = g.reachable(model.entries());
+        let beyond = (0..g.len())
+            .filter(|&i| emitted[i])
+            .filter_map(|i| g.value(Id(i as u32)))
+            .find(|x| (*x as f32).is_infinite());
+        if let Some(x) = beyond {
+            return Err(fail(syn::Error::new(
+                container.spec.span(),
+                format!(
+                    "{file}: the folded model holds the number {x:e}, beyond the range of f32 \
+                     (|x| <= {:e}): use `scalar = f64`",
+                    f32::MAX
+                ),
+            )));
+        }
     }
     // Every parameter the graph uses is a checked field.
     let fields: Vec<syn::Ident> = g

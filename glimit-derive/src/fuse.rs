@@ -14,7 +14,7 @@
 //! "Used once" counts the uses within the method (its live nodes and its output entries),
 //! so the result depends on the method, and the pass runs once per method.
 
-use crate::graph::{Graph, Id, Node};
+use crate::graph::{Graph, Id, Node, OpCount};
 use crate::sym::Mat;
 
 /// A lowered method: its own graph (only what the outputs need, in topological order) and
@@ -24,6 +24,20 @@ pub struct Program {
     pub g: Graph,
     /// The outputs, entry by entry, in the order given.
     pub outputs: Vec<Mat>,
+}
+
+impl Program {
+    /// What the program runs: the operations of the nodes its computed (non-constant) entries
+    /// reach, and how many of them are fused multiply-adds.
+    pub fn cost(&self) -> (OpCount, usize) {
+        let computed = self
+            .outputs
+            .iter()
+            .flat_map(|m| m.e.iter().copied())
+            .filter(|id| self.g.value(*id).is_none());
+        let mask = self.g.reachable(computed);
+        (self.g.count(&mask), self.g.fused(&mask))
+    }
 }
 
 /// How often each node is used by the live nodes and the computed (non-constant) entries of

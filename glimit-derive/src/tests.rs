@@ -19,19 +19,26 @@ fn read(file: &str) -> String {
 
 /// The struct a user would write for a spec: a field of type f64 for every runtime parameter.
 fn container_for(file: &str, text: &str) -> attr::Container {
+    container_of(file, text, ScalarType::F64)
+}
+
+/// The struct a user would write for a spec in `scalar`: a field of that type for every
+/// runtime parameter.
+fn container_of(file: &str, text: &str, scalar: ScalarType) -> attr::Container {
     let spec = glimit_runtime::spec::Spec::parse("spec.toml", text).expect("valid spec");
     let fields: Vec<syn::Ident> = spec
         .parameter_names()
         .iter()
         .map(|n| syn::Ident::new(n, proc_macro2::Span::call_site()))
         .collect();
+    let t = quote::format_ident!("{}", scalar.name());
     let input: syn::DeriveInput = if fields.is_empty() {
         syn::parse_quote!(
-            #[isolator(spec = #file)]
+            #[isolator(spec = #file, scalar = #t)]
             pub struct Model;
         )
     } else {
-        syn::parse_quote!(#[isolator(spec = #file)] pub struct Model { #(pub #fields: f64,)* })
+        syn::parse_quote!(#[isolator(spec = #file)] pub struct Model { #(pub #fields: #t,)* })
     };
     let cx = Ctxt::new();
     let container = attr::parse(&cx, &input);
@@ -103,14 +110,7 @@ fn w1() -> [(Graph, Model); 2] {
 
 /// The operations the lowered program of `outputs` runs, and how many are fused.
 fn count(g: &Graph, outputs: &[&Mat]) -> (OpCount, usize) {
-    let p = fuse::lower(g, outputs, true);
-    let roots = p
-        .outputs
-        .iter()
-        .flat_map(|m| m.e.iter().copied())
-        .filter(|id| p.g.value(*id).is_none());
-    let mask = p.g.reachable(roots);
-    (p.g.count(&mask), p.g.fused(&mask))
+    fuse::lower(g, outputs, true).cost()
 }
 
 #[test]
@@ -122,14 +122,7 @@ fn state_space_operation_counts() {
         .map(|n| syn::Ident::new(n, proc_macro2::Span::call_site()))
         .collect();
     // What update_state_space() (and the tail of state_space()) computes.
-    let p = crate::emit::plant_program(&g, &fields, ScalarType::F64, &model);
-    let roots = p
-        .outputs
-        .iter()
-        .flat_map(|m| m.e.iter().copied())
-        .filter(|id| p.g.value(*id).is_none());
-    let mask = p.g.reachable(roots);
-    let (ops, fused) = (p.g.count(&mask), p.g.fused(&mask));
+    let (ops, fused) = crate::emit::plant_program(&g, &fields, ScalarType::F64, &model).cost();
     let plant = |m: &Model| crate::emit::plant_outputs(m).map(|(_, x)| x.clone());
     let (plain, _) = count(&plain, &plant(&plain_model).iter().collect::<Vec<_>>());
     println!(
@@ -204,4 +197,32 @@ fn operation_counts_by_output() {
     // W1's geometry is numeric: the sensor rows are constants.
     assert_eq!(counts[5], OpCount::default());
     assert_eq!(counts[6], OpCount::default());
+}
+
+/// A number that is finite in f64 but not in f32 (a stiffness of 1e39 N/m, a legal spec) is a
+/// compile error for an f32 model, not a panic of the macro, and an f64 model still expands.
+#[test]
+fn numbers_beyond_f32_are_an_error_of_f32_models() {
+    let stiff = read(W1).replace(
+        "stiffness = [12.0, 9.0, 15.0]",
+        "stiffness = [1e39, 9.0, 15.0]",
+    );
+    assert_ne!(stiff, read(W1));
+    let expand = |scalar| {
+        let container = container_of(W1, &stiff, scalar);
+        expand_spec(&container, W1, stiff.as_bytes(), None).map_err(|f| f.error.to_string())
+    };
+    let error = expand(ScalarType::F32).unwrap_err();
+    assert!(
+        error.contains("the folded model holds the number 1e39, beyond the range of f32"),
+        "{error}"
+    );
+    assert!(expand(ScalarType::F64).is_ok());
+    // Within f32's range, an f32 model of the same spec expands.
+    let within = read(W1).replace(
+        "stiffness = [12.0, 9.0, 15.0]",
+        "stiffness = [1e37, 9.0, 15.0]",
+    );
+    let container = container_of(W1, &within, ScalarType::F32);
+    assert!(expand_spec(&container, W1, within.as_bytes(), None).is_ok());
 }

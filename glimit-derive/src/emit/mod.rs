@@ -13,7 +13,7 @@ use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::attr::{Container, ScalarType};
-use crate::graph::{Graph, Node};
+use crate::graph::{Graph, Node, OpCount};
 use crate::sym::Mat;
 use crate::tm::Model;
 
@@ -92,6 +92,30 @@ fn plant_places(m: &Model) -> Vec<Output<'_>> {
         .collect()
 }
 
+/// The in-place plant update, lowered and scheduled once per derive: `update_state_space()`
+/// is its statements, and `state_space()` runs them after the constant entries.
+struct PlantUpdate<'m> {
+    /// The plant's outputs, as places in `ss`.
+    places: Vec<Output<'m>>,
+    /// The statements writing the entries that depend on runtime parameters.
+    statements: TokenStream,
+    /// What they run, and how many multiply-adds are fused.
+    cost: (OpCount, usize),
+}
+
+impl<'m> PlantUpdate<'m> {
+    fn new(e: &Emitter<'_>, m: &'m Model) -> PlantUpdate<'m> {
+        let places = plant_places(m);
+        let program = e.program(&places);
+        let statements = e.statements(&places, &program);
+        PlantUpdate {
+            places,
+            statements,
+            cost: program.cost(),
+        }
+    }
+}
+
 fn usize_lit(n: usize) -> Literal {
     Literal::usize_unsuffixed(n)
 }
@@ -140,11 +164,12 @@ pub fn emit(x: &Input<'_>) -> TokenStream {
         } else {
             quote!(const)
         };
+    let plant = PlantUpdate::new(&e, x.model);
     let mut methods = matrix_methods(&e, x.model, dims);
-    methods.push(state_space(&e, x.model, dims, &t));
+    methods.push(state_space(&e, x.model, &plant, dims, &t));
     methods.push(sensor_output(&e, x.model, dims, &t));
     methods.push(uncertainty(&e, x.model, dims, &t));
-    let update = update_state_space(&e, x.model, &origin, &constness, dims, &t);
+    let update = update_state_space(&plant, &origin, &constness, dims, &t);
     let inherent = methods.iter().map(|m| {
         let (name, ret, body) = (format_ident!("{}", m.name), &m.ret, &m.body);
         let doc = docs(&[m.doc.clone(), vec![String::new(), origin.clone()]].concat());
@@ -222,18 +247,16 @@ fn matrix_methods(e: &Emitter<'_>, m: &Model, dims: Dims) -> Vec<Method> {
 }
 
 /// `state_space()`: eq. (76), built where it is returned.
-fn state_space(e: &Emitter<'_>, m: &Model, dims: Dims, t: &syn::Ident) -> Method {
+fn state_space(
+    e: &Emitter<'_>,
+    m: &Model,
+    plant: &PlantUpdate<'_>,
+    dims: Dims,
+    t: &syn::Ident,
+) -> Method {
     let [nu, ny, ..] = dims.trait_params().map(usize_lit);
     let ret = quote!(::glimit::__private::StateSpace<#t, #nu, #ny>);
-    let places = plant_places(m);
-    let program = e.program(&places);
-    let computed = program
-        .outputs
-        .iter()
-        .flat_map(|o| o.e.iter())
-        .filter(|id| program.g.value(**id).is_none());
-    let mask = program.g.reachable(computed.copied());
-    let (ops, fused) = (program.g.count(&mask), program.g.fused(&mask));
+    let (ops, fused) = plant.cost;
     let keys = plant_outputs(m).map(|(k, _)| format_ident!("{}", k));
     let body = if ops == Default::default() {
         // Nothing depends on runtime parameters: the plant is one constant.
@@ -247,8 +270,8 @@ fn state_space(e: &Emitter<'_>, m: &Model, dims: Dims, t: &syn::Ident) -> Method
         // out here rather than called (a plant copied from a `const` template, or one
         // returned from a call, costs a copy of its 4.6 KB more; see BENCHMARKS.md).
         let zeros = plant_outputs(m).map(|(_, x)| e.zeros(x));
-        let constants = e.constants(&places);
-        let update = e.statements(&places, &program);
+        let constants = e.constants(&plant.places);
+        let update = &plant.statements;
         quote! {
             let mut ss = ::glimit::__private::StateSpace { #(#keys: #zeros),* };
             #constants
@@ -281,21 +304,17 @@ fn state_space(e: &Emitter<'_>, m: &Model, dims: Dims, t: &syn::Ident) -> Method
 
 /// `update_state_space()`: the entries of eq. (76) that depend on runtime parameters.
 fn update_state_space(
-    e: &Emitter<'_>,
-    m: &Model,
+    plant: &PlantUpdate<'_>,
     origin: &str,
     constness: &TokenStream,
     dims: Dims,
     t: &syn::Ident,
 ) -> TokenStream {
     let [nu, ny, ..] = dims.trait_params().map(usize_lit);
-    let places = plant_places(m);
-    let program = e.program(&places);
-    let statements = e.statements(&places, &program);
-    let body = if statements.is_empty() {
+    let body = if plant.statements.is_empty() {
         quote!(let _ = (self, ss);)
     } else {
-        statements
+        plant.statements.clone()
     };
     let doc = docs(&[
         "Updates a plant made by `state_space()` in place for the current runtime".to_string(),

@@ -19,8 +19,8 @@ pub mod uncertainty;
 
 use glimit_runtime::spec::Spec;
 
-use crate::graph::Graph;
-use crate::sym::Alg;
+use crate::graph::{Graph, Id};
+use crate::sym::{Alg, Mat};
 
 pub use mass::BodyCheck;
 
@@ -43,6 +43,54 @@ pub struct Model {
     pub uncertainty: uncertainty::Factors,
     /// The bodies whose mass and inertia `check()` validates at run time.
     pub bodies: Vec<BodyCheck>,
+}
+
+impl Model {
+    /// Every entry the generated code holds: the contract's matrices, the uncertainty
+    /// factors, and the bodies that `check()` validates.
+    pub fn entries(&self) -> impl Iterator<Item = Id> + '_ {
+        let (m, u, s, p, f) = (
+            &self.mass,
+            &self.umbilicals,
+            &self.sensors,
+            &self.plant,
+            &self.uncertainty,
+        );
+        let factors = [
+            f.stiffness.as_ref(),
+            f.damping.as_ref(),
+            Some(&f.cg),
+            Some(&f.cg_input),
+        ];
+        let matrices: Vec<&Mat> = [
+            &m.mass_matrix,
+            &u.damping_matrix,
+            &u.stiffness_matrix,
+            &u.minv_k,
+            &u.minv_c,
+            &s.position_sensor,
+            &s.accel_sensor,
+            &s.accel_base,
+            &p.a,
+            &p.b1,
+            &p.b2,
+            &p.c,
+            &p.d1,
+            &p.d2,
+            &p.c_sensor,
+            &p.d1_sensor,
+            &p.d2_sensor,
+        ]
+        .into_iter()
+        .chain(factors.into_iter().flatten().flat_map(|(l, r)| [l, r]))
+        .chain(self.bodies.iter().map(|b| &b.inertia))
+        .collect();
+        let masses = self.bodies.iter().map(|b| b.mass);
+        matrices
+            .into_iter()
+            .flat_map(|x| x.e.iter().copied())
+            .chain(masses)
+    }
 }
 
 /// Builds every matrix of the contract for `spec`.
