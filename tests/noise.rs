@@ -6,7 +6,8 @@
 
 mod common;
 
-use std::path::Path;
+use common::design::{designed, reference};
+
 use std::time::Instant;
 
 use glimit::analysis::control::{ClosedLoop, Controller, Gains, Loops};
@@ -16,26 +17,8 @@ use glimit::analysis::noise::{
     site_map,
 };
 use glimit::analysis::robust::travel::MICRO_G;
-use glimit::{Config, Matrices, Reference};
+
 use nalgebra::{Complex, DMatrix};
-
-/// The design point of `specs/glimit.toml` (what `glimit report` designs for it).
-fn designed() -> Gains {
-    Gains {
-        position_hz: 0.008,
-        acceleration_hz: 8.0,
-        leak_hz: 0.005,
-        cancellation: 0.75,
-    }
-}
-
-fn reference() -> (Config, Matrices, Controller) {
-    let config =
-        common::config_of(&Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml"));
-    let m = Matrices::from_reference(&Reference::new(config.clone()).unwrap());
-    let k = Controller::design(&m, &designed(), Loops::BOTH).unwrap();
-    (config, m, k)
-}
 
 fn complex(m: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
     m.map(|x| Complex::new(x, 0.0))
@@ -251,4 +234,138 @@ fn an_unstable_loop_and_bad_noise_are_errors() {
     )
     .unwrap_err();
     assert!(matches!(e, NoiseError::Bands { .. }), "{e}");
+}
+
+/// The ISS curve by hand: 1.6 micro-g to 0.1 Hz, then 16 f micro-g.
+fn iss_by_hand(hz: f64) -> f64 {
+    MICRO_G * if hz <= 0.1 { 1.6 } else { 16.0 * hz }
+}
+
+#[test]
+fn the_verdict_flips_where_an_independent_band_rms_crosses_the_requirement() {
+    // Base acceleration alone, flat S0: the band mean square at site r, axis i, is
+    // S0 integral |([I, -r~] G(j w))_i,0..3|^2 df, G the closed loop of `control.rs` from
+    // R0'' (`freq::response`), integrated here on 400 points per band in log f (no noise
+    // loop, no site map, no power-law integration).
+    let (config, m, k) = reference();
+    let cl = ClosedLoop::new(&m, &k);
+    let s0 = 1e-12;
+    let maps: Vec<DMatrix<f64>> = sites(&config)
+        .iter()
+        .map(|s| {
+            let mut p = DMatrix::zeros(3, 6);
+            p.view_mut((0, 0), (3, 3)).fill_with_identity();
+            p.view_mut((0, 3), (3, 3))
+                .copy_from(&(-glimit::skew::skew(&s.r)));
+            p
+        })
+        .collect();
+    let mut worst = f64::INFINITY;
+    for n in -20..=20 {
+        let centre = 10f64.powf(n as f64 / 10.0);
+        let (lo, hi) = (centre * 10f64.powf(-0.05), centre * 10f64.powf(0.05));
+        let steps = 400;
+        let mut ms = vec![[0.0; 3]; maps.len()];
+        for j in 0..=steps {
+            let f = lo * (hi / lo).powf(j as f64 / steps as f64);
+            let w = if j == 0 || j == steps { 0.5 } else { 1.0 };
+            let g = glimit::analysis::freq::response(&cl, f).unwrap();
+            for (s, map) in maps.iter().enumerate() {
+                let t = complex(map) * g.columns(0, 3);
+                for (axis, acc) in ms[s].iter_mut().enumerate() {
+                    let row: f64 = t.row(axis).iter().map(|z| z.norm_sqr()).sum();
+                    // d f = f d ln f.
+                    *acc += w * row * s0 * f * (hi / lo).ln() / steps as f64;
+                }
+            }
+        }
+        for site in &ms {
+            for acc in site {
+                worst = worst.min(20.0 * (iss_by_hand(centre) / acc.sqrt()).log10());
+            }
+        }
+    }
+    let base_only = |scale: f64| NoiseModel {
+        accelerometer_asd: 0.0,
+        accelerometer_corner_hz: 0.0,
+        accelerometer_bias: 0.0,
+        position_asd: 0.0,
+        force_asd: 0.0,
+        base: Some(Psd::new(vec![(0.005, s0 * scale), (200.0, s0 * scale)]).unwrap()),
+    };
+    let v = residual(
+        &config,
+        &m,
+        &k,
+        &base_only(1.0),
+        &Requirement::iss(),
+        BAND_RANGE,
+    )
+    .unwrap()
+    .verdict()
+    .unwrap();
+    assert!(
+        (v.margin_db - worst).abs() < 0.01,
+        "{} dB vs independently {worst} dB",
+        v.margin_db
+    );
+    assert_eq!(v.dominant, Source::Base);
+    // 0.5 dB more mean square than the margin allows misses; 0.5 dB less meets.
+    for (extra_db, meets) in [(0.5, false), (-0.5, true)] {
+        let scale = 10f64.powf((worst + extra_db) / 10.0);
+        let v = residual(
+            &config,
+            &m,
+            &k,
+            &base_only(scale),
+            &Requirement::iss(),
+            BAND_RANGE,
+        )
+        .unwrap()
+        .verdict()
+        .unwrap();
+        assert_eq!(v.meets, meets, "{extra_db} dB over the margin: {v:?}");
+        assert!((v.margin_db + extra_db).abs() < 0.01, "{v:?}");
+    }
+}
+
+#[test]
+fn silence_meets_with_an_infinite_margin_and_absurd_band_ranges_are_errors() {
+    let (config, m, k) = reference();
+    let silent = NoiseModel {
+        accelerometer_asd: 0.0,
+        accelerometer_corner_hz: 0.0,
+        accelerometer_bias: 0.0,
+        position_asd: 0.0,
+        force_asd: 0.0,
+        base: None,
+    };
+    let r = residual(&config, &m, &k, &silent, &Requirement::iss(), BAND_RANGE).unwrap();
+    let v = r.verdict().unwrap();
+    assert!(v.meets && v.margin_db == f64::INFINITY, "{v:?}");
+    assert_eq!((v.rms, v.dominant_share, r.bias_travel), (0.0, 0.0, 0.0));
+    // 600 decades would be 6000 bands and an edge at infinity: an error, at once.
+    let start = Instant::now();
+    for range in [[1e-300, 1e300], [1.0, f64::MAX]] {
+        let e = residual(&config, &m, &k, &silent, &Requirement::iss(), range).unwrap_err();
+        assert!(matches!(e, NoiseError::TooManyBands { .. }), "{e}");
+    }
+    assert!(start.elapsed().as_secs_f64() < 5.0);
+    // Bands where the requirement says nothing: no verdict rather than a made-up one.
+    let r = residual(
+        &config,
+        &m,
+        &k,
+        &NoiseModel::default(),
+        &Requirement::iss(),
+        [200.0, 1000.0],
+    )
+    .unwrap();
+    assert!(r.limits.iter().all(Option::is_none));
+    assert_eq!(r.verdict(), None);
+    // A zero limit and a base PSD point at 0 Hz are errors naming the point.
+    let e = Requirement::new(vec![(0.01, 0.0), (1.0, 1e-6)]).unwrap_err();
+    assert!(e.to_string().contains("`requirement` point 1"), "{e}");
+    let e = Psd::new(vec![(0.0, 1e-9), (1.0, 1e-9)]).unwrap_err();
+    assert!(e.to_string().contains("`base_psd` point 1"), "{e}");
 }

@@ -5,35 +5,18 @@
 
 mod common;
 
-use std::path::Path;
+use common::design::{designed, reference};
+
 use std::time::Instant;
 
-use glimit::analysis::control::{Controller, Gains, Loops};
+use glimit::analysis::control::Controller;
 use glimit::analysis::freq::{log_grid, refined_grid, resonances};
 use glimit::analysis::robust::sweep::vertices;
 use glimit::analysis::robust::{Ranges, UncertaintySet};
 use glimit::analysis::sampled::{
     DEFAULT_SAMPLE_HZ, DiscreteLoop, Sampling, compare, slowest_robust_rate,
 };
-use glimit::{Config, Matrices, Reference};
-
-/// The design point of `specs/glimit.toml` (what `glimit report` designs for it).
-fn designed() -> Gains {
-    Gains {
-        position_hz: 0.008,
-        acceleration_hz: 8.0,
-        leak_hz: 0.005,
-        cancellation: 0.75,
-    }
-}
-
-fn reference() -> (Config, Matrices, Controller) {
-    let config =
-        common::config_of(&Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml"));
-    let m = Matrices::from_reference(&Reference::new(config.clone()).unwrap());
-    let k = Controller::design(&m, &designed(), Loops::BOTH).unwrap();
-    (config, m, k)
-}
+use glimit::{Config, Matrices};
 
 fn max_modulus(config: &Config, m: &Matrices, k: &Controller, s: &Sampling) -> f64 {
     DiscreteLoop::of_model(config, m, k, s)

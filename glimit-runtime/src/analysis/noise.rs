@@ -68,6 +68,19 @@ pub enum NoiseError {
         /// Upper frequency (Hz).
         hi: f64,
     },
+    /// The band range holds more bands than [`MAX_BANDS`] (its PSD grid would not end, or
+    /// its edges would overflow).
+    #[error(
+        "noise: the band range {lo} - {hi} Hz holds {count} one-third-octave bands, more than {MAX_BANDS}"
+    )]
+    TooManyBands {
+        /// Lower frequency (Hz).
+        lo: f64,
+        /// Upper frequency (Hz).
+        hi: f64,
+        /// How many band centres it holds.
+        count: usize,
+    },
     /// The controller's feedthrough and the sensors' feedthrough from the actuators form an
     /// algebraic loop `(I - Dc D_2s)` that cannot be solved.
     #[error(
@@ -117,8 +130,12 @@ fn interpolate(points: &[(f64, f64)], hz: f64) -> Option<f64> {
 }
 
 /// Checks a table of `(Hz, value)` points: at least two, frequencies positive, finite and
-/// strictly increasing, values finite and non-negative.
-fn check_points(key: &'static str, points: &[(f64, f64)]) -> Result<(), NoiseError> {
+/// strictly increasing, values finite and non-negative (positive with `positive`).
+fn check_points(
+    key: &'static str,
+    points: &[(f64, f64)],
+    positive: bool,
+) -> Result<(), NoiseError> {
     if points.len() < 2 {
         return Err(NoiseError::Points {
             key,
@@ -136,6 +153,10 @@ fn check_points(key: &'static str, points: &[(f64, f64)]) -> Result<(), NoiseErr
             ))
         } else if !(v.is_finite() && v >= 0.0) {
             Some(format!("value {v} is not finite and non-negative"))
+        } else if positive && v == 0.0 {
+            Some(String::from(
+                "a limit of 0 can only be exceeded (margin -inf dB)",
+            ))
         } else {
             None
         };
@@ -161,7 +182,7 @@ pub struct Psd {
 impl Psd {
     /// A PSD from points: at least two, frequencies strictly increasing.
     pub fn new(points: Vec<(f64, f64)>) -> Result<Psd, NoiseError> {
-        check_points("base_psd", &points)?;
+        check_points("base_psd", &points, false)?;
         Ok(Psd { points })
     }
 
@@ -198,9 +219,9 @@ impl Requirement {
         }
     }
 
-    /// A requirement from points `(centre Hz, band RMS m/s^2)`.
+    /// A requirement from points `(centre Hz, band RMS m/s^2)`, the limits positive.
     pub fn new(points: Vec<(f64, f64)>) -> Result<Requirement, NoiseError> {
-        check_points("requirement", &points)?;
+        check_points("requirement", &points, true)?;
         Ok(Requirement { points })
     }
 
@@ -736,6 +757,10 @@ pub const POINTS_PER_BAND: usize = 16;
 /// The default band range (Hz): the requirement's 0.01-100 Hz.
 pub const BAND_RANGE: [f64; 2] = [0.01, 100.0];
 
+/// The most one-third-octave bands a residual is computed over: 12 decades (the default
+/// [`BAND_RANGE`] has 41).
+pub const MAX_BANDS: usize = 121;
+
 /// The residual acceleration at one site.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SiteResidual {
@@ -769,7 +794,8 @@ impl SiteResidual {
 pub struct Verdict {
     /// Whether every band of every site and axis is within the requirement.
     pub meets: bool,
-    /// The smallest margin `20 log10(limit / rms)` (dB; negative: exceeded).
+    /// The smallest margin `20 log10(limit / rms)` (dB; negative: exceeded; `+inf` when every
+    /// band with a requirement has zero RMS, as with every noise figure 0).
     pub margin_db: f64,
     /// The worst band.
     pub band: Band,
@@ -880,12 +906,17 @@ pub fn residual(
 ) -> Result<Residual, NoiseError> {
     noise.validate()?;
     let bands = third_octave_bands(band_range[0], band_range[1]);
+    let [lo, hi] = band_range;
     let (Some(first), Some(last)) = (bands.first(), bands.last()) else {
-        return Err(NoiseError::Bands {
-            lo: band_range[0],
-            hi: band_range[1],
-        });
+        return Err(NoiseError::Bands { lo, hi });
     };
+    if bands.len() > MAX_BANDS || !last.hi_hz.is_finite() {
+        return Err(NoiseError::TooManyBands {
+            lo,
+            hi,
+            count: bands.len(),
+        });
+    }
     let site_list = sites(config);
     let nl = NoiseLoop::new(&Plant::from_matrices(m), k, &site_map(&site_list))?;
     let eig = eigenvalues(&nl.a)?;

@@ -865,30 +865,7 @@ mod tests {
         // loop s^3 + 10 s^2 + 10 s + 10 is stable with 44 degrees of phase margin at
         // 1.25 rad/s. One sample of delay and the hold cost 1.5 T w_c of phase: stable at
         // 1 kHz, unstable at 1 Hz (107 degrees).
-        let d = |r, c, v: &[f64]| DMatrix::from_row_slice(r, c, v);
-        let plant = Plant {
-            a: d(2, 2, &[0.0, 1.0, 0.0, 0.0]),
-            b_w: d(2, 1, &[0.0, -1.0]),
-            b_u: d(2, 1, &[0.0, 1.0]),
-            c_s: d(2, 2, &[1.0, 0.0, 0.0, 0.0]),
-            d_sw: d(2, 1, &[0.0, 0.0]),
-            d_su: d(2, 1, &[0.0, 1.0]),
-            c_a: d(1, 2, &[0.0, 0.0]),
-            d_aw: d(1, 1, &[0.0]),
-            d_au: d(1, 1, &[1.0]),
-            sensors: alloc::vec![
-                crate::analysis::noise::SensorKind::Position,
-                crate::analysis::noise::SensorKind::Accelerometer
-            ],
-        };
-        // u = -K (s + z) / (s + p) x, z = 1, p = 10, K = 10: the lead network.
-        let (kk, z, p) = (10.0, 1.0, 10.0);
-        let k = Controller {
-            ac: d(1, 1, &[-p]),
-            bc: d(1, 2, &[1.0, 0.0]),
-            cc: d(1, 1, &[-kk * (z - p)]),
-            dc: d(1, 2, &[-kk, 0.0]),
-        };
+        let (plant, k) = lead_loop();
         let out = DMatrix::identity(1, 1);
         let at = |hz: f64| {
             let s = Sampling {
@@ -919,6 +896,116 @@ mod tests {
                 .nrows(),
             5
         );
+    }
+
+    /// Whether every root of `sum a_i z^i` lies strictly inside the unit circle, by the
+    /// Schur-Cohn recursion (no eigenvalues): `|a_0| < |a_n|`, then the same for
+    /// `(a_n p(z) - a_0 z^n p(1/z)) / z`.
+    fn schur_cohn_stable(mut a: Vec<f64>) -> bool {
+        while a.len() > 1 {
+            let n = a.len() - 1;
+            if a[0].abs() >= a[n].abs() {
+                return false;
+            }
+            let q: Vec<f64> = (0..n)
+                .map(|i| a[n] * a[i + 1] - a[0] * a[n - 1 - i])
+                .collect();
+            let scale = q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            a = q.iter().map(|x| x / scale).collect();
+        }
+        true
+    }
+
+    /// Polynomial product (coefficients lowest degree first).
+    fn mul(p: &[f64], q: &[f64]) -> Vec<f64> {
+        let mut out = alloc::vec![0.0; p.len() + q.len() - 1];
+        for (i, x) in p.iter().enumerate() {
+            for (j, y) in q.iter().enumerate() {
+                out[i + j] += x * y;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_stable_verdict_agrees_with_the_characteristic_polynomial_by_hand() {
+        // The double integrator under the lead u = -K (s + z0) / (s + p) x, ideal
+        // actuators: P(z) = T^2 (z + 1) / (2 (z - 1)^2) (ZOH), C(z) = -K (a (z - 1) +
+        // z0 (z + 1)) / (a (z - 1) + p (z + 1)) (Tustin, s = a (z - 1) / (z + 1)), d samples
+        // of delay: 1 - z^-d C P = 0, i.e.
+        // 2 z^d (z - 1)^2 (a (z - 1) + p (z + 1)) + K T^2 (z + 1) (a (z - 1) + z0 (z + 1)).
+        let (plant, k) = lead_loop();
+        let (kk, z0, p) = (10.0, 1.0, 10.0);
+        let out = DMatrix::identity(1, 1);
+        let mut seen = [false; 2];
+        for delay in [0, 1, 3, MAX_DELAY] {
+            for prewarp in [None, Some(0.2)] {
+                for hz in crate::analysis::freq::log_grid(0.3, 300.0, 12) {
+                    let s = Sampling {
+                        sample_hz: hz,
+                        delay_samples: delay,
+                        actuator_hz: None,
+                        prewarp_hz: prewarp,
+                    }
+                    .at_rate(hz);
+                    let t = s.period();
+                    let a = match s.prewarp_hz {
+                        None => 2.0 / t,
+                        Some(f) => TAU * f / libm::tan(TAU * f * t / 2.0),
+                    };
+                    let mut zd = alloc::vec![0.0; delay + 1];
+                    zd[delay] = 1.0;
+                    let lhs = mul(&mul(&zd, &[2.0, -4.0, 2.0]), &[p - a, a + p]);
+                    let rhs = mul(&[kk * t * t, kk * t * t], &[z0 - a, a + z0]);
+                    let mut poly = lhs;
+                    for (i, c) in rhs.iter().enumerate() {
+                        poly[i] += c;
+                    }
+                    let by_hand = schur_cohn_stable(poly);
+                    let dl = DiscreteLoop::new(&plant, &k, &s, &out).unwrap();
+                    assert_eq!(dl.system.a.nrows(), 3 + delay);
+                    let st = dl.stability().unwrap();
+                    assert!(st.max_modulus.is_finite() && st.abscissa.is_finite());
+                    assert_eq!(
+                        st.stable(),
+                        by_hand,
+                        "delay {delay}, prewarp {prewarp:?}, {hz} Hz: {st:?}"
+                    );
+                    seen[usize::from(by_hand)] = true;
+                }
+            }
+        }
+        // Both verdicts occur: the comparison could fail either way.
+        assert_eq!(seen, [true, true]);
+    }
+
+    /// The lead-compensated double integrator: `m x'' = u` (m = 1), sensors `[x; x'']`,
+    /// `u = -K (s + z) / (s + p) x` with `K = 10, z = 1, p = 10`.
+    fn lead_loop() -> (Plant, Controller) {
+        let d = |r, c, v: &[f64]| DMatrix::from_row_slice(r, c, v);
+        let plant = Plant {
+            a: d(2, 2, &[0.0, 1.0, 0.0, 0.0]),
+            b_w: d(2, 1, &[0.0, -1.0]),
+            b_u: d(2, 1, &[0.0, 1.0]),
+            c_s: d(2, 2, &[1.0, 0.0, 0.0, 0.0]),
+            d_sw: d(2, 1, &[0.0, 0.0]),
+            d_su: d(2, 1, &[0.0, 1.0]),
+            c_a: d(1, 2, &[0.0, 0.0]),
+            d_aw: d(1, 1, &[0.0]),
+            d_au: d(1, 1, &[1.0]),
+            sensors: alloc::vec![
+                crate::analysis::noise::SensorKind::Position,
+                crate::analysis::noise::SensorKind::Accelerometer
+            ],
+        };
+        let (kk, z, p) = (10.0, 1.0, 10.0);
+        let k = Controller {
+            ac: d(1, 1, &[-p]),
+            bc: d(1, 2, &[1.0, 0.0]),
+            cc: d(1, 1, &[-kk * (z - p)]),
+            dc: d(1, 2, &[-kk, 0.0]),
+        };
+        (plant, k)
     }
 
     #[test]
