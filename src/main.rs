@@ -219,12 +219,12 @@ fn main() -> ExitCode {
     }
 }
 
-/// `glimit check`: the spec reads, resolves and validates (the model's own checks included).
+/// `glimit check`: the spec reads, resolves and validates (the model's own checks included:
+/// [`load`] builds the reference evaluator).
 fn check(args: &CheckArgs) -> Result<String, Vec<String>> {
-    let (spec, config) = load(&args.spec, &args.set)?;
+    let (spec, reference) = load(&args.spec, &args.set)?;
     let file = args.spec.display().to_string();
-    Reference::new(config.clone()).map_err(|e| vec![format!("{file}: {e}")])?;
-    Ok(cli::check::describe(&file, &spec, &config))
+    Ok(cli::check::describe(&file, &spec, reference.config()))
 }
 
 enum Task {
@@ -235,7 +235,8 @@ enum Task {
 
 /// `report`, `simulate` and `freq`.
 fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
-    let (spec, config) = load(&args.spec, &args.set)?;
+    let (spec, reference) = load(&args.spec, &args.set)?;
+    let config = reference.config();
     let file = args.spec.display().to_string();
     let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
     let stem = args
@@ -280,7 +281,7 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
     steps.start("controller design over the declared uncertainty set");
     // Case 1 runs with the loops open: it needs no controller.
     let loops_open = matches!(task, Task::Case(1));
-    let a = report::analysis(&spec, config.clone(), loops_open).map_err(|e| fail(&e))?;
+    let a = report::analysis(&spec, &reference, loops_open).map_err(|e| fail(&e))?;
     let mut out = String::new();
     let _ = writeln!(out, "{} ({file}) -> {}", spec.name, dir.display());
     let _ = writeln!(out, "{}", robust::controller_line(&a.chosen));
@@ -353,7 +354,7 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
     }
     if !matches!(task, Task::Case(_)) {
         steps.start("robustness: mu, vertices, Monte Carlo, travel, transmissibility");
-        let r = report::assessment(&a, &config, args.sampling.draws, args.sampling.seed)
+        let r = report::assessment(&a, config, args.sampling.draws, args.sampling.seed)
             .map_err(|e| fail(&e))?;
         report::freq(&a, &r, &dir).map_err(written)?;
         let controller = dir.join("controller.json");
@@ -362,7 +363,7 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
             glimit::export::controller_json(&r, &spec.name) + "\n",
         )
         .map_err(|e| unwritable(&controller, &e))?;
-        out.push_str(&robust::summary(&r, &config));
+        out.push_str(&robust::summary(&r, config, &a.matrices));
     }
     drop(steps);
     out.push_str(&files_written(&dir, started));
@@ -390,21 +391,22 @@ fn files_written(dir: &Path, started: std::time::SystemTime) -> String {
     format!("files written to {}: {}\n", dir.display(), list.join(", "))
 }
 
-/// A byte count as people read it: `812 B`, `41.3 KB`, `2.40 MB` (decimal units).
+/// A byte count as people read it: `812 B`, `41.3 KB`, `2.40 MB` (decimal units; a count
+/// that would round to `1000.0 KB` reads `1.00 MB`).
 fn size(bytes: u64) -> String {
     let b = bytes as f64;
-    if b < 1e3 {
+    if bytes < 1000 {
         format!("{bytes} B")
-    } else if b < 1e6 {
+    } else if bytes < 999_950 {
         format!("{:.1} KB", b / 1e3)
     } else {
         format!("{:.2} MB", b / 1e6)
     }
 }
 
-/// Reads a spec and resolves its runtime parameters (`--set` over `[parameters]`), or the
-/// error lines.
-fn load(path: &Path, set: &[(String, f64)]) -> Result<(Spec, glimit::Config), Vec<String>> {
+/// Reads a spec, resolves its runtime parameters (`--set` over `[parameters]`) and builds its
+/// reference evaluator (the model's own checks), or the error lines; prints the warnings.
+fn load(path: &Path, set: &[(String, f64)]) -> Result<(Spec, Reference), Vec<String>> {
     let lines = |e: glimit::spec::SpecErrors| e.iter().map(|e| e.to_string()).collect::<Vec<_>>();
     let spec = Spec::from_path(path).map_err(lines)?;
     let config = spec.resolve_with(set).map_err(lines)?;
@@ -418,10 +420,11 @@ fn load(path: &Path, set: &[(String, f64)]) -> Result<(Spec, glimit::Config), Ve
             p.name
         );
     }
-    for w in warnings(&config) {
+    let reference = Reference::new(config).map_err(|e| vec![format!("{}: {e}", path.display())])?;
+    for w in warnings(&reference) {
         eprintln!("warning: {}: {w}", path.display());
     }
-    Ok((spec, config))
+    Ok((spec, reference))
 }
 
 /// The condition number above which a sensor or actuator map is reported ill-conditioned.
@@ -429,7 +432,8 @@ const CONDITION_WARNING: f64 = 1e6;
 
 /// What an engineer should know about a configuration that is legal but suspect: one line
 /// each, on stderr, never an error.
-fn warnings(config: &glimit::Config) -> Vec<String> {
+fn warnings(reference: &Reference) -> Vec<String> {
+    let config = reference.config();
     let mut out = Vec::new();
     for (i, u) in config.umbilicals.iter().enumerate() {
         for (what, m, unit) in [
@@ -446,10 +450,7 @@ fn warnings(config: &glimit::Config) -> Vec<String> {
             }
         }
     }
-    let Ok(reference) = Reference::new(config.clone()) else {
-        return out;
-    };
-    let m = Matrices::from_reference(&reference);
+    let m = Matrices::from_reference(reference);
     for (what, c) in glimit::analysis::control::conditioning(&m) {
         if c > CONDITION_WARNING {
             out.push(format!(
@@ -471,10 +472,9 @@ fn warnings(config: &glimit::Config) -> Vec<String> {
 
 /// The text `glimit model` prints, or its error lines.
 fn model(args: &ModelArgs) -> Result<String, Vec<String>> {
-    let (spec, config) = load(&args.spec, &args.set)?;
+    let (spec, mut reference) = load(&args.spec, &args.set)?;
     let file = args.spec.display().to_string();
     let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
-    let mut reference = Reference::new(config.clone()).map_err(|e| fail(&e))?;
     if let Some(theta) = args.theta {
         if theta.amax() > 0.1 {
             eprintln!(
@@ -515,7 +515,8 @@ fn model(args: &ModelArgs) -> Result<String, Vec<String>> {
             if args.matlab || args.python || args.npz.is_some() || args.check_values.is_some() =>
         {
             let ranges = glimit::analysis::robust::Ranges::from_spec(&spec);
-            let chosen = robust::controller(&spec, &config, &ranges).map_err(|e| fail(&e))?;
+            let chosen =
+                robust::controller(&spec, reference.config(), &ranges).map_err(|e| fail(&e))?;
             let k =
                 Controller::design(&matrices, &chosen.gains, Loops::BOTH).map_err(|e| fail(&e))?;
             Some((chosen.gains, k))
@@ -662,17 +663,18 @@ fn write_matrix(out: &mut String, name: &str, m: &DMatrix<f64>, suffix: &str) {
 /// `glimit robust`.
 fn robust_command(args: &RobustArgs) -> Result<String, Vec<String>> {
     use glimit::analysis::robust::{Lft, Ranges, UncertaintySet, assess, mu_grid};
-    let (spec, config) = load(&args.spec, &args.set)?;
+    let (spec, reference) = load(&args.spec, &args.set)?;
+    let config = reference.config();
     let file = args.spec.display().to_string();
     let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
     let ranges = Ranges::from_spec(&spec);
     let steps = cli::progress::Steps::new(2);
     steps.start("controller design over the declared set");
-    let chosen = robust::controller(&spec, &config, &ranges).map_err(|e| fail(&e))?;
+    let chosen = robust::controller(&spec, config, &ranges).map_err(|e| fail(&e))?;
     steps.start("mu, vertices, Monte Carlo, travel");
     let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
     let a = assess(
-        &config,
+        config,
         &set,
         &chosen.gains,
         args.sampling.draws,
@@ -680,7 +682,7 @@ fn robust_command(args: &RobustArgs) -> Result<String, Vec<String>> {
     )
     .map_err(|e| fail(&e))?;
     if let Some(path) = &args.mu_samples {
-        let lft = Lft::new(&config, &set, &a.controller).map_err(|e| fail(&e))?;
+        let lft = Lft::new(config, &set, &a.controller).map_err(|e| fail(&e))?;
         let grid = mu_grid(&lft).map_err(|e| fail(&e))?;
         let text = mu_samples(&lft, &grid).map_err(|e| fail(&e))?;
         std::fs::write(path, text)
@@ -692,7 +694,11 @@ fn robust_command(args: &RobustArgs) -> Result<String, Vec<String>> {
     let mut out = String::new();
     let _ = writeln!(out, "{} ({file})", spec.name);
     let _ = writeln!(out, "{}", robust::controller_line(&chosen));
-    out.push_str(&robust::summary(&a, &config));
+    out.push_str(&robust::summary(
+        &a,
+        config,
+        &Matrices::from_reference(&reference),
+    ));
     Ok(out)
 }
 
@@ -721,4 +727,21 @@ fn mu_samples(
         "blocks": lft.blocks,
         "points": points,
     }))?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_read_in_the_unit_that_fits_and_never_as_1000_of_one() {
+        assert_eq!(size(0), "0 B");
+        assert_eq!(size(999), "999 B");
+        assert_eq!(size(1000), "1.0 KB");
+        assert_eq!(size(41_300), "41.3 KB");
+        assert_eq!(size(999_949), "999.9 KB");
+        assert_eq!(size(999_950), "1.00 MB");
+        assert_eq!(size(2_400_000), "2.40 MB");
+        assert_eq!(size(u64::MAX), "18446744073709.55 MB");
+    }
 }

@@ -3,12 +3,12 @@
 
 use std::fmt::Write as _;
 
-use glimit::Config;
-use glimit::analysis::control::Gains;
+use glimit::analysis::control::{ClosedLoop, Controller, Gains, Loops};
 use glimit::analysis::freq::{SiteResponse, db, goal, refine_peak};
 use glimit::analysis::robust::assess::worst_excess;
 use glimit::analysis::robust::{Assessment, DesignError, Ranges, Verdict, design};
 use glimit::spec::Spec;
+use glimit::{Config, Matrices};
 
 /// Where the controller's gains come from.
 #[derive(Clone, Debug, PartialEq)]
@@ -146,8 +146,8 @@ pub fn verdict_line(a: &Assessment) -> String {
     }
 }
 
-/// The robustness summary of an assessment.
-pub fn summary(a: &Assessment, config: &Config) -> String {
+/// The robustness summary of an assessment of `config`, whose model is `nominal`.
+pub fn summary(a: &Assessment, config: &Config, nominal: &Matrices) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "{}", set_line(a));
     let _ = writeln!(
@@ -327,38 +327,28 @@ pub fn summary(a: &Assessment, config: &Config) -> String {
         })
     };
     let sites = glimit::analysis::freq::sites(config);
-    if let Ok(nominal) =
-        glimit::Reference::new(config.clone()).map(|r| glimit::Matrices::from_reference(&r))
-    {
-        let open_cl = glimit::analysis::control::Controller::design(
-            &nominal,
-            &a.gains,
-            glimit::analysis::control::Loops::OFF,
-        )
-        .map(|k| glimit::analysis::control::ClosedLoop::new(&nominal, &k));
-        let closed_cl = glimit::analysis::control::ClosedLoop::new(&nominal, &a.controller);
-        let mut parts = Vec::new();
-        // A curve that is zero everywhere (no umbilical couples the base) has no peak.
-        let text = |what: &str, p: Option<(f64, f64)>| match p {
-            Some((f, v)) if v > 0.0 => {
-                format!("{what} {} dB at {f:.4} Hz", db_text(Some(v)).trim())
-            }
-            _ => format!("{what}: no transmission"),
-        };
-        if let Ok(open_cl) = open_cl {
-            parts.push(text(
-                "open loop",
-                peak(&SiteResponse::new(&open_cl, &sites), &a.open),
-            ));
+    let open_cl =
+        Controller::design(nominal, &a.gains, Loops::OFF).map(|k| ClosedLoop::new(nominal, &k));
+    let closed_cl = ClosedLoop::new(nominal, &a.controller);
+    let mut parts = Vec::new();
+    // A curve that is zero everywhere (no umbilical couples the base) has no peak.
+    let text = |what: &str, p: Option<(f64, f64)>| match p {
+        Some((f, v)) if v > 0.0 => {
+            format!("{what} {} dB at {f:.4} Hz", db_text(Some(v)).trim())
         }
+        _ => format!("{what}: no transmission"),
+    };
+    if let Ok(open_cl) = open_cl {
         parts.push(text(
-            "closed loop",
-            peak(&SiteResponse::new(&closed_cl, &sites), &worst),
+            "open loop",
+            peak(&SiteResponse::new(&open_cl, &sites), &a.open),
         ));
-        if !parts.is_empty() {
-            let _ = writeln!(out, "peaks (worst site): {}", parts.join("; "));
-        }
     }
+    parts.push(text(
+        "closed loop",
+        peak(&SiteResponse::new(&closed_cl, &sites), &worst),
+    ));
+    let _ = writeln!(out, "peaks (worst site): {}", parts.join("; "));
     let (hz, excess) = worst_excess(&a.grid, &worst);
     if excess.is_finite() {
         let _ = writeln!(

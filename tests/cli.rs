@@ -4,24 +4,10 @@
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
+use common::cli::{PLOTS, run};
 use glimit::{Matrices, Reference};
 use serde_json::Value;
-
-fn run(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_glimit"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
 
 /// The contract's keys and sizes (model-output.md) for N modules and U umbilicals.
 fn contract(n: usize, u: usize) -> Vec<(&'static str, usize, usize)> {
@@ -266,14 +252,7 @@ fn report_writes_every_file_and_a_summary() {
         .map(String::from)
         .into();
     // Every plot as SVG and PNG, and its data as CSV (direct.svg has none).
-    for stem in [
-        "case1",
-        "case2",
-        "case3",
-        "transmissibility",
-        "bode",
-        "direct",
-    ] {
+    for stem in PLOTS {
         for ext in ["csv", "svg", "png"] {
             if !(stem == "direct" && ext == "csv") {
                 expected.push(format!("{stem}.{ext}"));

@@ -7,32 +7,14 @@ mod common;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
+use common::cli::{glimit, run};
 use glimit::analysis::control::{ClosedLoop, Controller, Gains, Loops};
 use glimit::contract;
 use glimit::export::{ExportError, Meta, Systems};
 use glimit::{Matrices, Reference};
 use nalgebra::DMatrix;
 use serde_json::Value;
-
-fn glimit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_glimit"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn run(args: &[&str]) -> String {
-    let out = glimit(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("glimit-export-{}", std::process::id()));

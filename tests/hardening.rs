@@ -11,7 +11,8 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use glimit::analysis::simulate::{Case, Comparison, Trace};
+use glimit::analysis::cases::{Case, Comparison};
+use glimit::analysis::simulate::Trace;
 use glimit::spec::Spec;
 use nalgebra::DMatrix;
 

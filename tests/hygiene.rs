@@ -28,6 +28,27 @@ struct QuadF32 {
     k_cool: f32,
 }
 
+/// Runtime mass and inertia: `check()` validates the body, and every method body carries
+/// the derive's TM-block comments, all under `#![deny(warnings)]`.
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "specs/glimit-symbolic.toml")]
+struct Symbolic {
+    mass: f64,
+    ixx: f64,
+    iyy: f64,
+    izz: f64,
+    ixy: f64,
+    ixz: f64,
+    iyz: f64,
+    cm_x: f64,
+    cm_y: f64,
+    cm_z: f64,
+    k_scale_1: f64,
+    k_scale_2: f64,
+    c_scale_1: f64,
+    c_scale_2: f64,
+}
+
 #[test]
 fn shadowing_modules_do_not_matter() {
     assert_eq!(Shadowed.state_space().a.nrows(), 12);
@@ -59,6 +80,30 @@ macro_rules! model_with_field_type {
 }
 
 model_with_field_type!(FromMacro, f64);
+
+/// The symbolic model compiles warning-free and its `check()` runs the body validation.
+#[test]
+fn symbolic_models_compile_warning_free() {
+    let mut m = Symbolic {
+        mass: 25.0,
+        ixx: 0.55,
+        iyy: 0.60,
+        izz: 0.95,
+        ixy: 0.010,
+        ixz: -0.020,
+        iyz: 0.015,
+        cm_x: 0.010,
+        cm_y: -0.005,
+        cm_z: 0.080,
+        k_scale_1: 1.0,
+        k_scale_2: 1.0,
+        c_scale_1: 1.0,
+        c_scale_2: 1.0,
+    };
+    assert_eq!(m.check(), Ok(()));
+    m.mass = -1.0;
+    assert!(m.check().is_err());
+}
 
 /// Field types that come through `macro_rules!` (`$t:ty`, an invisible group) are seen.
 #[test]

@@ -2,11 +2,13 @@
 //! enough to publish, with legends, residual panels and clean tick labels; every CSV with a
 //! unit in each header and the columns it promises.
 
+mod common;
+
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::OnceLock;
 
+use common::cli::{PLOTS, run};
 use glimit::analysis::simulate::Case;
 
 /// The report of `specs/glimit.toml`, written once for all the tests of this file.
@@ -14,17 +16,15 @@ fn report() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let dir = std::env::temp_dir().join(format!("glimit-report-files-{}", std::process::id()));
-        let out = Command::new(env!("CARGO_BIN_EXE_glimit"))
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .args(["report", "specs/glimit.toml", "--draws", "200", "--out"])
-            .arg(&dir)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let out = dir.to_str().unwrap();
+        run(&[
+            "report",
+            "specs/glimit.toml",
+            "--draws",
+            "200",
+            "--out",
+            out,
+        ]);
         dir
     })
 }
@@ -32,16 +32,6 @@ fn report() -> &'static Path {
 fn read(name: &str) -> String {
     std::fs::read_to_string(report().join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
-
-/// The plots, by stem.
-const PLOTS: [&str; 6] = [
-    "case1",
-    "case2",
-    "case3",
-    "transmissibility",
-    "bode",
-    "direct",
-];
 
 /// The `width` and `height` attributes of an SVG's root element.
 fn svg_size(svg: &str) -> (u32, u32) {

@@ -1,26 +1,11 @@
 //! `glimit robust` as a user runs it: the summary's verdicts in both directions, the
 //! controller JSON, the infeasible set, and the bad `[robustness]` inputs.
 
+mod common;
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
-fn glimit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_glimit"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stdout(args: &[&str]) -> String {
-    let out = glimit(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
+use common::cli::{glimit, run};
 
 /// The reference spec with `extra` appended, written to a temporary file.
 fn spec_with(name: &str, extra: &str) -> PathBuf {
@@ -36,7 +21,7 @@ fn spec_with(name: &str, extra: &str) -> PathBuf {
 
 #[test]
 fn the_reference_spec_is_robust_with_the_default_design() {
-    let out = stdout(&["robust", "specs/glimit.toml", "--draws", "1000"]);
+    let out = run(&["robust", "specs/glimit.toml", "--draws", "1000"]);
     for line in [
         "controller (designed by glimit, robust over the set):",
         "uncertainty set (11 parameters): umbilical stiffness x0.70-1.30",
@@ -98,7 +83,7 @@ fn full_stiffness_cancellation_is_reported_not_robust_with_its_direction() {
         "cancel",
         "\n[control]\nposition_hz = 0.008\nacceleration_hz = 1.0\nleak_hz = 0.0001\ncancellation = 1.0\n",
     );
-    let out = stdout(&["robust", path.to_str().unwrap(), "--draws", "500"]);
+    let out = run(&["robust", path.to_str().unwrap(), "--draws", "500"]);
     assert!(out.contains("controller (from [control]):"), "{out}");
     let line = out
         .lines()
@@ -120,7 +105,7 @@ fn full_stiffness_cancellation_is_reported_not_robust_with_its_direction() {
 
 #[test]
 fn the_controller_json_rebuilds_the_loop() {
-    let out = stdout(&["robust", "specs/quad.toml", "--draws", "300", "--json"]);
+    let out = run(&["robust", "specs/quad.toml", "--draws", "300", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let shape = |key: &str| {
         let rows = v[key].as_array().unwrap();
@@ -227,7 +212,7 @@ fn the_travel_verdict_says_exceeds_when_it_does() {
         "travel",
         "\n[control]\nposition_hz = 0.008\nacceleration_hz = 1.0\nleak_hz = 0.0001\ncancellation = 1.0\n",
     );
-    let out = stdout(&["robust", path.to_str().unwrap(), "--draws", "50"]);
+    let out = run(&["robust", path.to_str().unwrap(), "--draws", "50"]);
     let line = out.lines().find(|l| l.starts_with("travel (")).unwrap();
     assert!(
         line.contains("accelerometer bias 13.8") && line.contains("mm (EXCEEDS the limit"),

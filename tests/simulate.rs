@@ -4,9 +4,9 @@
 
 mod common;
 
+use glimit::analysis::cases::{Case, run};
 use glimit::analysis::control::{ClosedLoop, Controller, Gains, Loops};
 use glimit::analysis::freq::{db, goal, log_grid, transmissibility};
-use glimit::analysis::simulate::{Case, run};
 use glimit::truth::TruthModel;
 use glimit::{Matrices, Reference};
 

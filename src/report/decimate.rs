@@ -27,12 +27,19 @@ pub struct Frame {
 }
 
 impl Frame {
-    /// `(x, y)` in pixels from the bottom-left corner (not rounded).
+    /// `(x, y)` in pixels from the bottom-left corner (not rounded); along an axis of zero
+    /// width (a flat range) every value is at pixel 0, not NaN.
     fn to_pixels(self, x: f64, y: f64) -> (f64, f64) {
-        let (w, h) = (f64::from(self.pixels.0), f64::from(self.pixels.1));
+        let along = |v: f64, (a, b): (f64, f64), n: u32| {
+            if b > a {
+                (v - a) / (b - a) * f64::from(n)
+            } else {
+                0.0
+            }
+        };
         (
-            (x - self.x.0) / (self.x.1 - self.x.0) * w,
-            (y - self.y.0) / (self.y.1 - self.y.0) * h,
+            along(x, self.x, self.pixels.0),
+            along(y, self.y, self.pixels.1),
         )
     }
 
@@ -254,6 +261,29 @@ mod tests {
         // Fewer samples than columns: nothing is dropped.
         let f = frame(&xs[..100], &ys[..100], 1000);
         assert_eq!(m4(&xs[..100], &ys[..100], &f), (0..100).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn an_empty_a_single_and_a_constant_trace_in_a_flat_frame_stay_finite() {
+        let flat = Frame {
+            x: (0.0, 0.0),
+            y: (2.0, 2.0),
+            pixels: (0, 300),
+        };
+        assert_eq!(for_drawing(&[], &[], &flat), Vec::<usize>::new());
+        assert_eq!(for_drawing(&[0.0], &[2.0], &flat), vec![0]);
+        // A settled signal on an axis with no height: its two ends draw it.
+        let xs: Vec<f64> = (0..1000).map(|k| k as f64 * 0.01).collect();
+        let ys = vec![2.0; xs.len()];
+        let f = Frame {
+            x: (0.0, 9.99),
+            y: (2.0, 2.0),
+            pixels: (900, 300),
+        };
+        let (px, py) = f.to_pixels(5.0, 2.0);
+        assert!(px.is_finite() && py == 0.0, "{px}, {py}");
+        assert_eq!(for_drawing(&xs, &ys, &f), vec![0, xs.len() - 1]);
+        assert_eq!(for_drawing(&xs, &ys, &flat), vec![0, xs.len() - 1]);
     }
 
     #[test]

@@ -37,22 +37,17 @@ pub(crate) type Error = Box<dyn std::error::Error>;
 pub struct Analysis {
     pub matrices: Matrices,
     pub truth: TruthModel,
-    pub gains: Gains,
     /// The controller and where it comes from (the design, or `[control]`).
     pub chosen: crate::robust::Chosen,
     /// The declared uncertainty set's ranges.
     pub ranges: Ranges,
 }
 
-/// The sensor outputs y_s = [dP; A] (4N): names and SI units, from the contract.
-fn sensor_signals(modules: usize) -> Vec<(String, &'static str)> {
-    glimit::contract::sensor_outputs(modules)
-}
-
 /// Runs one case and writes its CSV, SVG and PNG into `dir`.
 pub fn case(a: &Analysis, c: Case, dir: &Path) -> Result<Comparison, Error> {
-    let cmp = run(&a.matrices, &a.truth, &a.gains, c)?;
-    let signals = sensor_signals(a.matrices.module_count());
+    let cmp = run(&a.matrices, &a.truth, &a.chosen.gains, c)?;
+    // The sensor outputs y_s = [dP; A] (4N): names and SI units, from the contract.
+    let signals = glimit::contract::sensor_outputs(a.matrices.module_count());
     let stem = format!("case{}", c.number());
     std::fs::write(dir.join(format!("{stem}.csv")), case_csv(&cmp, &signals))?;
     plot::write(
@@ -432,13 +427,14 @@ pub fn freq(a: &Analysis, r: &Assessment, dir: &Path) -> Result<(), Error> {
     let closed = ClosedLoop::new(&a.matrices, &r.controller);
     let open = ClosedLoop::new(
         &a.matrices,
-        &Controller::design(&a.matrices, &a.gains, Loops::OFF)?,
+        &Controller::design(&a.matrices, &a.chosen.gains, Loops::OFF)?,
     );
     let nominal = at_cm(&closed, &cm, &r.grid);
     let open_cm = at_cm(&open, &cm, &r.grid);
+    let (worst, envelope) = (r.nominal_worst(), r.envelope());
     std::fs::write(
         dir.join("transmissibility.csv"),
-        transmissibility_csv(r, &nominal),
+        transmissibility_csv(r, &worst, &envelope, &nominal),
     )?;
     std::fs::write(dir.join("bode.csv"), bode_csv(&r.grid, &nominal, &open_cm))?;
     match &r.mu {
@@ -457,8 +453,8 @@ pub fn freq(a: &Analysis, r: &Assessment, dir: &Path) -> Result<(), Error> {
     plot::write(
         &SingularValues {
             r,
-            worst: r.nominal_worst(),
-            envelope: r.envelope(),
+            worst: &worst,
+            envelope: &envelope,
         },
         dir,
         "transmissibility",
@@ -472,11 +468,11 @@ pub fn freq(a: &Analysis, r: &Assessment, dir: &Path) -> Result<(), Error> {
         dir,
         "bode",
     )?;
-    let grid = log_grid(1e-3, 1e2, 25);
+    let grid = log_grid(HZ.0, HZ.1, 25);
     let direct = |loops| -> Result<Vec<(f64, f64)>, Error> {
         let cl = ClosedLoop::new(
             &a.matrices,
-            &Controller::design(&a.matrices, &a.gains, loops)?,
+            &Controller::design(&a.matrices, &a.chosen.gains, loops)?,
         );
         Ok(transmissibility(&cl, &grid)
             .into_iter()
@@ -494,9 +490,15 @@ pub fn freq(a: &Analysis, r: &Assessment, dir: &Path) -> Result<(), Error> {
     Ok(())
 }
 
-/// `transmissibility.csv`: every singular-value curve as a ratio and in dB, and the nominal
-/// closed loop's diagonal at the centre of mass as a ratio, in dB and in degrees.
-fn transmissibility_csv(r: &Assessment, nominal: &[Option<AtCm>]) -> String {
+/// `transmissibility.csv`: every singular-value curve as a ratio and in dB (`worst` and
+/// `envelope` those of `r`), and the nominal closed loop's diagonal at the centre of mass as a
+/// ratio, in dB and in degrees.
+fn transmissibility_csv(
+    r: &Assessment,
+    worst: &[f64],
+    envelope: &[f64],
+    nominal: &[Option<AtCm>],
+) -> String {
     let mut csv = String::from("f (Hz)");
     let mut columns: Vec<String> = vec!["open_loop_worst".into()];
     columns.extend(
@@ -513,8 +515,6 @@ fn transmissibility_csv(r: &Assessment, nominal: &[Option<AtCm>]) -> String {
         let _ = write!(csv, ",{c} (1),{c} (dB),{c} (deg)");
     }
     csv.push('\n');
-    let worst = r.nominal_worst();
-    let envelope = r.envelope();
     let phases: Vec<Vec<f64>> = (0..3)
         .map(|i| {
             unwrapped_phase(
@@ -590,12 +590,22 @@ fn bode_csv(grid: &[f64], nominal: &[Option<AtCm>], open: &[Option<AtCm>]) -> St
 /// The frequency range of every frequency plot (Hz).
 const HZ: (f64, f64) = (1e-3, 1e2);
 
+/// The g-LIMIT goal (dB) over [`HZ`], 25 points a decade.
+fn goal_curve(style: ShapeStyle) -> Curve {
+    Curve::new(
+        log_grid(HZ.0, HZ.1, 25)
+            .into_iter()
+            .map(|f| (f, db(goal(f)))),
+        style,
+    )
+}
+
 /// `transmissibility.svg`: the largest singular value, worst site, with the envelope and
 /// the goal.
 struct SingularValues<'a> {
     r: &'a Assessment,
-    worst: Vec<f64>,
-    envelope: Vec<f64>,
+    worst: &'a [f64],
+    envelope: &'a [f64],
 }
 
 impl Figure for SingularValues<'_> {
@@ -622,7 +632,6 @@ impl Figure for SingularValues<'_> {
                 .map(|(f, x)| (*f, if x.is_nan() { f64::NAN } else { db_floored(*x) }))
                 .collect()
         };
-        let goal_grid = log_grid(HZ.0, HZ.1, 25);
         let curves = [
             (
                 "open loop",
@@ -630,19 +639,13 @@ impl Figure for SingularValues<'_> {
             ),
             (
                 "closed loop, nominal",
-                Curve::new(db_of(&self.worst), colour(0).stroke_width(3)),
+                Curve::new(db_of(self.worst), colour(0).stroke_width(3)),
             ),
             (
                 "closed loop, envelope",
-                Curve::new(db_of(&self.envelope), colour(2).stroke_width(2)),
+                Curve::new(db_of(self.envelope), colour(2).stroke_width(2)),
             ),
-            (
-                "g-LIMIT goal",
-                Curve::new(
-                    goal_grid.iter().map(|f| (*f, db(goal(*f)))),
-                    BLACK.stroke_width(2),
-                ),
-            ),
+            ("g-LIMIT goal", goal_curve(BLACK.stroke_width(2))),
         ];
         let drawn: Vec<Curve> = curves.iter().map(|(_, c)| c.clone()).collect();
         plot::freq_panel(
@@ -769,11 +772,7 @@ impl Figure for BodeFigure<'_> {
         let (top, bottom) = area.split_vertically(h / 2);
         let closed_style = colour(0).stroke_width(3);
         let open_style = colour(3).stroke_width(2);
-        let goal_grid = log_grid(HZ.0, HZ.1, 25);
-        let goal = Curve::new(
-            goal_grid.iter().map(|f| (*f, db(goal(*f)))),
-            BLACK.stroke_width(1),
-        );
+        let goal = goal_curve(BLACK.stroke_width(1));
 
         // Translations.
         let top = plot::heading(
@@ -894,10 +893,10 @@ where
 /// With `loops_open`, only the open-loop case is to run: no controller is designed.
 pub fn analysis(
     spec: &glimit::spec::Spec,
-    config: glimit::Config,
+    reference: &Reference,
     loops_open: bool,
 ) -> Result<Analysis, Error> {
-    let reference = Reference::new(config.clone())?;
+    let config = reference.config();
     let ranges = Ranges::from_spec(spec);
     let chosen = if loops_open {
         crate::robust::Chosen {
@@ -905,12 +904,11 @@ pub fn analysis(
             source: crate::robust::Source::None,
         }
     } else {
-        crate::robust::controller(spec, &config, &ranges)?
+        crate::robust::controller(spec, config, &ranges)?
     };
     Ok(Analysis {
-        matrices: Matrices::from_reference(&reference),
-        truth: TruthModel::new(config)?,
-        gains: chosen.gains,
+        matrices: Matrices::from_reference(reference),
+        truth: TruthModel::new(config.clone())?,
         chosen,
         ranges,
     })
@@ -925,7 +923,11 @@ pub fn assessment(
 ) -> Result<Assessment, Error> {
     let set = UncertaintySet::new(a.ranges, config.umbilical_count(), config.module_count());
     Ok(glimit::analysis::robust::assess(
-        config, &set, &a.gains, draws, seed,
+        config,
+        &set,
+        &a.chosen.gains,
+        draws,
+        seed,
     )?)
 }
 

@@ -7,6 +7,7 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
+use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::Ranged;
 use plotters::prelude::*;
@@ -433,6 +434,27 @@ pub struct Trace<'a> {
     pub style: ShapeStyle,
 }
 
+/// The look every panel's mesh shares: the tick and axis-description fonts, a faint grid at
+/// the labelled ticks only, black axes, and the axis descriptions.
+fn styled<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+    y_desc: &str,
+    x_desc: Option<&str>,
+    s: Scale,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB> {
+    mesh.label_style((SANS, s.u(TICK)))
+        .axis_desc_style((SANS, s.u(LABEL)))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.12).stroke_width(s.0))
+        .axis_style(BLACK.stroke_width(s.0))
+        .set_all_tick_mark_size(s.u(5))
+        .y_desc(y_desc);
+    if let Some(d) = x_desc {
+        mesh.x_desc(d);
+    }
+    mesh
+}
+
 /// Draws a time-series panel in `area`: the traces over `[0, t_end]` s on the y axis
 /// `range`, each decimated for drawing ([`for_drawing`]) and clamped to the axis.
 pub fn time_panel<DB: DrawingBackend>(
@@ -462,18 +484,8 @@ where
     mesh.x_labels(X_TICKS)
         .y_labels(Y_TICKS)
         .x_label_formatter(&x_fmt)
-        .y_label_formatter(&y_fmt)
-        .label_style((SANS, s.u(TICK)))
-        .axis_desc_style((SANS, s.u(LABEL)))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.12).stroke_width(s.0))
-        .axis_style(BLACK.stroke_width(s.0))
-        .set_all_tick_mark_size(s.u(5))
-        .y_desc(y_desc);
-    if let Some(d) = x_desc {
-        mesh.x_desc(d);
-    }
-    mesh.draw()?;
+        .y_label_formatter(&y_fmt);
+    styled(&mut mesh, y_desc, x_desc, s).draw()?;
     // Decimated for the figure's pixels, not the backend's.
     let (w, h) = chart.plotting_area().dim_in_pixel();
     let frame = Frame {
@@ -591,18 +603,8 @@ where
     mesh.x_labels(40)
         .y_labels(n_y.clamp(2, 13))
         .x_label_formatter(&x_fmt)
-        .y_label_formatter(&y_fmt)
-        .label_style((SANS, s.u(TICK)))
-        .axis_desc_style((SANS, s.u(LABEL)))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.12).stroke_width(s.0))
-        .axis_style(BLACK.stroke_width(s.0))
-        .set_all_tick_mark_size(s.u(5))
-        .y_desc(y_desc);
-    if let Some(d) = x_desc {
-        mesh.x_desc(d);
-    }
-    mesh.draw()?;
+        .y_label_formatter(&y_fmt);
+    styled(&mut mesh, y_desc, x_desc, s).draw()?;
     for c in curves {
         for segment in &c.segments {
             chart.draw_series(LineSeries::new(

@@ -1,6 +1,10 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)] // each test binary uses its own subset
 
+// The binary exists only with the `cli` feature.
+#[cfg(feature = "cli")]
+pub mod cli;
+pub mod design;
 pub mod symbolic;
 
 use std::path::{Path, PathBuf};
