@@ -14,8 +14,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
+use glimit::analysis::cases::Case;
 use glimit::analysis::modes::Mode;
-use glimit::analysis::simulate::Case;
 use glimit::export::matlab_matrices;
 use glimit::spec::Spec;
 use glimit::{Matrices, Reference};

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use common::cli::{PLOTS, run};
-use glimit::analysis::simulate::Case;
+use glimit::analysis::cases::Case;
 
 /// The report of `specs/glimit.toml`, written once for all the tests of this file.
 fn report() -> &'static Path {

@@ -17,10 +17,10 @@ mod plot;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use glimit::analysis::cases::{Case, Comparison, run};
 use glimit::analysis::control::{ClosedLoop, Controller, Gains, Loops};
 use glimit::analysis::freq::{Point, db, goal, log_grid, response, transmissibility};
 use glimit::analysis::robust::{Assessment, Ranges, UncertaintySet};
-use glimit::analysis::simulate::{Case, Comparison, run};
 use glimit::truth::TruthModel;
 use glimit::{Matrices, Reference};
 use nalgebra::{Complex, Vector3};

@@ -3,8 +3,7 @@
 //! (fixed-step RK4): any input history and initial state, as a [`Scenario`], and the
 //! [`Trace`] of its sensor outputs.
 //!
-//! The TM's three verification cases of section 5 are in [`crate::analysis::cases`]; their
-//! names are re-exported here for the callers that found them here.
+//! The TM's three verification cases of section 5 are in [`crate::analysis::cases`].
 //!
 //! ```
 //! # #[cfg(feature = "spec")] {
@@ -33,9 +32,6 @@ use nalgebra::{DMatrix, DVector, Quaternion, SMatrix, UnitQuaternion, Vector3};
 use crate::analysis::control::{ClosedLoop, Controller};
 use crate::analysis::discrete::zoh;
 use crate::truth::{Inputs, State, TruthModel};
-
-#[doc(no_inline)]
-pub use crate::analysis::cases::{Case, Comparison, RunError, run};
 
 /// What a simulation runs: any disturbance history and initial state, with w held over
 /// each step (zero-order hold). [`Case::scenario`] gives the TM's three.
@@ -380,6 +376,7 @@ pub fn rk4_substeps(truth: &TruthModel, k: &Controller, h: f64) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::cases::Case;
 
     /// A 24-state loop x' = 400 x on the first state: e^(400 t) overflows at t ~ 1.8 s.
     fn exploding() -> ClosedLoop {
