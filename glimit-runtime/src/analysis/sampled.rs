@@ -52,8 +52,9 @@ use crate::matrices::Matrices;
 /// `0.109 / (4 pi f_a)`, 1.1 ms for the designed 8 Hz loop. The sampled loop's equivalent
 /// delay is `(d + 1/2) / f_s` (the computation delay and half a sample of hold) plus the
 /// actuator lag `1 / (2 pi f_act)`: 0.91 ms at 2 kHz with one sample of delay and 1 kHz
-/// actuators, 1.66 ms at 1 kHz (which measures 0.7 dB). A Cortex-M4F runs the
-/// controller's 12 states (about 430 multiply-adds) in a few microseconds.
+/// actuators, 1.66 ms at 1 kHz (which measures 0.7 dB). On a Cortex-M4F the discretized
+/// controller costs 2492 instructions per sample in f32 (counted under qemu,
+/// `examples/cortex-m4f/run.sh`): about 15 us at 168 MHz, 3 % of the 500 us period.
 pub const DEFAULT_SAMPLE_HZ: f64 = 2000.0;
 /// The default computation delay: one sample.
 pub const DEFAULT_DELAY_SAMPLES: usize = 1;

@@ -1,18 +1,28 @@
-//! The Cortex-M4F firmware: computes `glimit_firmware_compute::all()`, prints every checksum
-//! as an exact bit pattern over semihosting, measures the stack one `state_space()` call
-//! uses (stack painting), and exits qemu.
+//! The Cortex-M4F firmware: runs the report's discrete controller closed around the
+//! generated W1 plant (`glimit_firmware_compute::run`) in f64 and in f32, prints every
+//! step's state digest and every 25th step's state as exact bit patterns over semihosting
+//! (the host recomputes and compares them), then counts instructions (SysTick under
+//! `qemu -icount shift=0`), measures stacks (stack painting), and exits qemu.
 #![no_std]
 #![no_main]
 
 use core::hint::black_box;
 
+use cortex_m::peripheral::SYST;
+use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use glimit_firmware_compute::{W1, W1f32, all};
+use glimit::nalgebra::SVector;
+use glimit::{SensorOutput, StateSpace};
+use glimit_firmware_compute::{Loop, NS, NU, NW, NX, STEPS, Scalar, W1, W1f32, base, run};
 
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
     hprintln!("panic");
+    fail()
+}
+
+fn fail() -> ! {
     debug::exit(debug::EXIT_FAILURE);
     loop {
         cortex_m::asm::wfi();
@@ -20,7 +30,7 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 }
 
 const PAINT: u32 = 0xA5A5_5A5A;
-const DEPTH: usize = 32 * 1024;
+const DEPTH: usize = 256 * 1024;
 
 /// Fills the `DEPTH` bytes below the current stack pointer with a pattern.
 #[inline(never)]
@@ -46,37 +56,378 @@ fn used(sp: usize) -> usize {
     sp - addr
 }
 
-#[inline(never)]
-fn one_call_f64(m: &W1) -> f64 {
-    black_box(m.state_space()).a[(6, 0)]
+// The measured functions, one symbol each (their `.text` is what `nm` reports), and the
+// empty functions of the same signatures whose cost is subtracted.
+
+macro_rules! measured {
+    ($t:ty, $model:ty, $step:ident, $control:ident, $set_mass:ident, $discretize:ident, $update:ident,
+     $state_space:ident, $sensor_output:ident, $nop_loop:ident, $nop_control:ident,
+     $nop_model:ident) => {
+        /// One control step.
+        #[inline(never)]
+        fn $step(l: &mut Loop<$t>, w: &SVector<$t, NW>) {
+            l.step(w);
+        }
+        /// The controller alone: what a real target runs each sample.
+        #[inline(never)]
+        fn $control(l: &mut Loop<$t>, y: &SVector<$t, NS>, u: &mut SVector<$t, NU>) {
+            *u = l.control(y);
+        }
+        /// A payload mass change: update_state_space, sensor_output, the ZOH.
+        #[inline(never)]
+        fn $set_mass(l: &mut Loop<$t>, mass: $t) -> bool {
+            l.set_mass(mass)
+        }
+        /// The ZOH of the plant with its actuators.
+        #[inline(never)]
+        fn $discretize(l: &mut Loop<$t>) -> bool {
+            l.discretize()
+        }
+        /// The generated `update_state_space()`.
+        #[inline(never)]
+        fn $update(m: &$model, ss: &mut StateSpace<$t, NU, NX>) {
+            m.update_state_space(ss);
+        }
+        /// The generated `state_space()`.
+        #[inline(never)]
+        fn $state_space(m: &$model, ss: &mut StateSpace<$t, NU, NX>) {
+            *ss = m.state_space();
+        }
+        /// The generated `sensor_output()`.
+        #[inline(never)]
+        fn $sensor_output(m: &$model, s: &mut SensorOutput<$t, NU, 12>) {
+            *s = m.sensor_output();
+        }
+        #[inline(never)]
+        fn $nop_loop(l: &mut Loop<$t>, w: &SVector<$t, NW>) {
+            black_box((l, w));
+        }
+        #[inline(never)]
+        fn $nop_control(l: &mut Loop<$t>, y: &SVector<$t, NS>, u: &mut SVector<$t, NU>) {
+            black_box((l, y, u));
+        }
+        #[inline(never)]
+        fn $nop_model(m: &$model, ss: &mut StateSpace<$t, NU, NX>) {
+            black_box((m, ss));
+        }
+    };
 }
 
+measured!(
+    f64,
+    W1,
+    step_f64,
+    control_f64,
+    set_mass_f64,
+    discretize_f64,
+    update_state_space_f64,
+    state_space_f64,
+    sensor_output_f64,
+    nop_loop_f64,
+    nop_control_f64,
+    nop_model_f64
+);
+measured!(
+    f32,
+    W1f32,
+    step_f32,
+    control_f32,
+    set_mass_f32,
+    discretize_f32,
+    update_state_space_f32,
+    state_space_f32,
+    sensor_output_f32,
+    nop_loop_f32,
+    nop_control_f32,
+    nop_model_f32
+);
+
+/// SysTick counts down from this, on the processor clock.
+const RELOAD: u32 = 0x00FF_FFFF;
+
+/// SysTick ticks `f` takes (modulo 2^24: every block measured here is far shorter), on the
+/// counter `main` configured (borrowed so that nothing reconfigures it meanwhile).
 #[inline(never)]
-fn one_call_f32(m: &W1f32) -> f32 {
-    black_box(m.state_space()).a[(6, 0)]
+fn ticks(_syst: &mut SYST, f: impl FnOnce()) -> u32 {
+    let start = SYST::get_current();
+    f();
+    let end = SYST::get_current();
+    start.wrapping_sub(end) & RELOAD
+}
+
+/// `2 n` instructions: a `subs; bne` loop.
+#[inline(never)]
+fn known_loop(n: u32) {
+    // SAFETY: a register-only countdown loop.
+    unsafe {
+        core::arch::asm!("1:", "subs {0}, {0}, #1", "bne 1b", inout(reg) n => _,
+            options(nomem, nostack));
+    }
+}
+
+/// Prints `name` as instructions per call: `(ticks(f) - ticks(nop)) * per_tick / calls`.
+fn report(name: &str, per_tick: u32, calls: u32, measured: u32, nop: u32) {
+    let total = u64::from(measured.wrapping_sub(nop) & RELOAD) * u64::from(per_tick);
+    // Tenths of an instruction; the resolution is per_tick / calls.
+    let tenths = (10 * total + u64::from(calls) / 2) / u64::from(calls);
+    hprintln!(
+        "count {} {}.{} instructions per call ({} calls, resolution {} instructions per call)",
+        name,
+        tenths / 10,
+        tenths % 10,
+        calls,
+        f64::from(per_tick) / f64::from(calls)
+    );
+}
+
+/// The scenario, printed: `KIND step K DIGEST` every step, `KIND state K BITS...` every
+/// 25th step and the last.
+fn print_run<T: Scalar>(kind: &str) {
+    let done = run::<T>(|k, l| {
+        hprintln!("{} step {} {:016x}", kind, k, l.digest());
+        if k % 25 == 0 || k == STEPS - 1 {
+            let z = l.state();
+            let mut line = Line::new();
+            for v in z.iter() {
+                line.push(v.bits());
+            }
+            hprintln!("{} state {} {}", kind, k, line);
+        }
+    });
+    if done.is_none() {
+        hprintln!("{} run: the plant cannot be discretized", kind);
+        fail();
+    }
+}
+
+/// The state's bit patterns, as one line of hex words.
+struct Line {
+    words: [u64; glimit_firmware_compute::NZ],
+    len: usize,
+}
+
+impl Line {
+    fn new() -> Line {
+        Line {
+            words: [0; glimit_firmware_compute::NZ],
+            len: 0,
+        }
+    }
+
+    fn push(&mut self, w: u64) {
+        self.words[self.len] = w;
+        self.len += 1;
+    }
+}
+
+impl core::fmt::Display for Line {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        for (i, w) in self.words[..self.len].iter().enumerate() {
+            if i > 0 {
+                f.write_str(" ")?;
+            }
+            write!(f, "{w:x}")?;
+        }
+        Ok(())
+    }
+}
+
+macro_rules! count_all {
+    ($syst:expr, $per_tick:expr, $t:ty, $kind:literal, $step:ident, $control:ident,
+     $set_mass:ident, $discretize:ident, $update:ident, $state_space:ident,
+     $sensor_output:ident, $nop_loop:ident, $nop_control:ident, $nop_model:ident) => {{
+        let syst = &mut *$syst;
+        let per_tick = $per_tick;
+        let fresh = || match Loop::<$t>::new(<$t as Scalar>::model()) {
+            Some(l) => l,
+            None => fail(),
+        };
+        // The control step, over the scenario's first steps (the trajectory's own values:
+        // soft-float f64 costs depend on the operands).
+        let n = glimit_firmware_compute::MASS_CHANGE_AT as u32;
+        let mut l = fresh();
+        let measured = ticks(syst, || {
+            for k in 0..n as usize {
+                let w = base::<$t>(k);
+                $step(black_box(&mut l), black_box(&w));
+            }
+        });
+        let mut l = fresh();
+        let nop = ticks(syst, || {
+            for k in 0..n as usize {
+                let w = base::<$t>(k);
+                $nop_loop(black_box(&mut l), black_box(&w));
+            }
+        });
+        report(concat!($kind, " control_step"), per_tick, n, measured, nop);
+        // The controller alone, on the sensor readings of the same steps.
+        let mut l = fresh();
+        let mut ys = [SVector::<$t, NS>::zeros(); glimit_firmware_compute::MASS_CHANGE_AT];
+        for (k, y) in ys.iter_mut().enumerate() {
+            *y = l.sense(&base::<$t>(k));
+            l.step(&base::<$t>(k));
+        }
+        let mut u = SVector::<$t, NU>::zeros();
+        let mut l = fresh();
+        let measured = ticks(syst, || {
+            for y in &ys {
+                $control(black_box(&mut l), black_box(y), black_box(&mut u));
+            }
+        });
+        let mut l = fresh();
+        let nop = ticks(syst, || {
+            for y in &ys {
+                $nop_control(black_box(&mut l), black_box(y), black_box(&mut u));
+            }
+        });
+        report(concat!($kind, " controller"), per_tick, n, measured, nop);
+        // The generated functions, on the reference model.
+        let m = <$t as Scalar>::model();
+        let mut ss = m.state_space();
+        let mut sensors = m.sensor_output();
+        let n = 100;
+        let nop = ticks(syst, || {
+            for _ in 0..n {
+                $nop_model(black_box(&m), black_box(&mut ss));
+            }
+        });
+        let measured = ticks(syst, || {
+            for _ in 0..n {
+                $update(black_box(&m), black_box(&mut ss));
+            }
+        });
+        report(
+            concat!($kind, " update_state_space"),
+            per_tick,
+            n,
+            measured,
+            nop,
+        );
+        let measured = ticks(syst, || {
+            for _ in 0..n {
+                $state_space(black_box(&m), black_box(&mut ss));
+            }
+        });
+        report(concat!($kind, " state_space"), per_tick, n, measured, nop);
+        let measured = ticks(syst, || {
+            for _ in 0..n {
+                $sensor_output(black_box(&m), black_box(&mut sensors));
+            }
+        });
+        report(concat!($kind, " sensor_output"), per_tick, n, measured, nop);
+        // The re-discretization and the whole mass change.
+        let n = 4;
+        let mut l = fresh();
+        let nop = ticks(syst, || {
+            for _ in 0..n {
+                $nop_loop(black_box(&mut l), black_box(&base::<$t>(0)));
+            }
+        });
+        let measured = ticks(syst, || {
+            for _ in 0..n {
+                black_box($discretize(black_box(&mut l)));
+            }
+        });
+        report(concat!($kind, " zoh_plant"), per_tick, n, measured, nop);
+        let mass = <$t as Scalar>::of(glimit_firmware_compute::MASS_AFTER);
+        let measured = ticks(syst, || {
+            for _ in 0..n {
+                black_box($set_mass(black_box(&mut l), mass));
+            }
+        });
+        report(concat!($kind, " mass_change"), per_tick, n, measured, nop);
+        // Stacks.
+        let mut l = fresh();
+        let w = base::<$t>(100);
+        let sp = paint();
+        $step(black_box(&mut l), black_box(&w));
+        hprintln!("stack {} control_step {} bytes", $kind, used(sp));
+        let y = l.sense(&w);
+        let sp = paint();
+        $control(black_box(&mut l), black_box(&y), black_box(&mut u));
+        hprintln!("stack {} controller {} bytes", $kind, used(sp));
+        let sp = paint();
+        black_box($set_mass(black_box(&mut l), mass));
+        hprintln!("stack {} mass_change {} bytes", $kind, used(sp));
+        let sp = paint();
+        $update(black_box(&m), black_box(&mut ss));
+        hprintln!("stack {} update_state_space {} bytes", $kind, used(sp));
+        let sp = paint();
+        $state_space(black_box(&m), black_box(&mut ss));
+        hprintln!("stack {} state_space {} bytes", $kind, used(sp));
+    }};
 }
 
 #[entry]
 fn main() -> ! {
-    let (d, s) = all();
-    for (k, sums) in d.iter().enumerate() {
-        for (i, v) in sums.iter().enumerate() {
-            hprintln!("f64 {} {} {:016x}", k, i, v.to_bits());
-        }
+    print_run::<f64>("f64");
+    print_run::<f32>("f32");
+
+    let Some(mut p) = cortex_m::Peripherals::take() else {
+        fail()
+    };
+    let syst = &mut p.SYST;
+    syst.set_clock_source(SystClkSource::Core);
+    syst.set_reload(RELOAD);
+    syst.clear_current();
+    syst.enable_counter();
+    // Calibration: a loop of a known instruction count. Under `-icount shift=0` one
+    // instruction is 1 ns of virtual time; SysTick runs on the 25 MHz processor clock.
+    let (small, large) = (1_000u32, 1_001_000u32);
+    let t_small = ticks(syst, || known_loop(black_box(small)));
+    let t_large = ticks(syst, || known_loop(black_box(large)));
+    let known = 2 * (large - small);
+    let dt = t_large.wrapping_sub(t_small) & RELOAD;
+    // Each reading is quantized to one tick: the whole number of instructions per tick that
+    // explains the loop to within one tick, or a failure.
+    let per_tick = (known + dt / 2) / dt.max(1);
+    if per_tick == 0 || known.abs_diff(per_tick * dt) > per_tick {
+        hprintln!(
+            "calibration: {} instructions took {} ticks: no whole number of instructions per tick (is qemu running with -icount shift=0?)",
+            known,
+            dt
+        );
+        fail();
     }
-    for (k, sums) in s.iter().enumerate() {
-        for (i, v) in sums.iter().enumerate() {
-            hprintln!("f32 {} {} {:08x}", k, i, v.to_bits());
-        }
-    }
-    let m = black_box(W1::set(0));
-    let sp = paint();
-    black_box(one_call_f64(&m));
-    hprintln!("stack f64 state_space {}", used(sp));
-    let m = black_box(W1f32::set(0));
-    let sp = paint();
-    black_box(one_call_f32(&m));
-    hprintln!("stack f32 state_space {}", used(sp));
+    hprintln!(
+        "calibration: a loop of {} instructions took {} SysTick ticks: {} instructions per tick, {} counted",
+        known,
+        dt,
+        per_tick,
+        per_tick * dt
+    );
+    count_all!(
+        syst,
+        per_tick,
+        f64,
+        "f64",
+        step_f64,
+        control_f64,
+        set_mass_f64,
+        discretize_f64,
+        update_state_space_f64,
+        state_space_f64,
+        sensor_output_f64,
+        nop_loop_f64,
+        nop_control_f64,
+        nop_model_f64
+    );
+    count_all!(
+        syst,
+        per_tick,
+        f32,
+        "f32",
+        step_f32,
+        control_f32,
+        set_mass_f32,
+        discretize_f32,
+        update_state_space_f32,
+        state_space_f32,
+        sensor_output_f32,
+        nop_loop_f32,
+        nop_control_f32,
+        nop_model_f32
+    );
     hprintln!("done");
     debug::exit(debug::EXIT_SUCCESS);
     loop {
