@@ -2,6 +2,9 @@
 from the TM as a user of CasADi would write it, with the closed-form M_X^-1 of eq. (83).
 Geometry and numbers are those of specs/glimit-symbolic.toml (read with tomllib). Writes
 w1.c (CasADi's C code generator) and prints the SX operation count.
+
+Usage: w1.py SPEC [--float]. With --float the C is generated for `casadi_real` = float (and
+`casadi_int` = int), for the Cortex-M4F peer (bench/casadi/m4f.sh); without it, double.
 """
 import math
 import sys
@@ -10,6 +13,7 @@ import tomllib
 import casadi as ca
 
 spec_path = sys.argv[1]
+single = "--float" in sys.argv[2:]
 with open(spec_path, "rb") as f:
     spec = tomllib.load(f)
 
@@ -92,4 +96,7 @@ outs = [ca.densify(x) for x in (A, B1, B2, Cp, D1, D2)]
 f = ca.Function("w1", [p], outs, ["p"], ["a", "b1", "b2", "c", "d1", "d2"])
 print(f"CasADi SX operations (n_instructions - inputs/outputs): {f.n_instructions()} instructions, "
       f"{f.n_nodes()} nodes")
-f.generate("w1.c")
+if single:
+    f.generate("w1.c", {"casadi_real": "float", "casadi_int": "int"})
+else:
+    f.generate("w1.c")

@@ -428,9 +428,15 @@ fn main() -> ! {
         nop_control_f32,
         nop_model_f32
     );
+    #[cfg(feature = "casadi")]
+    casadi::count(syst, per_tick);
     hprintln!("done");
     debug::exit(debug::EXIT_SUCCESS);
     loop {
         cortex_m::asm::wfi();
     }
 }
+
+/// The CasADi peer (bench/casadi/m4f.sh).
+#[cfg(feature = "casadi")]
+mod casadi;
