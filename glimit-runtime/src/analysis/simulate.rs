@@ -34,7 +34,7 @@ use crate::analysis::discrete::zoh;
 use crate::truth::{Inputs, State, TruthModel};
 
 /// What a simulation runs: any disturbance history and initial state, with w held over
-/// each step (zero-order hold). [`Case::scenario`] gives the TM's three.
+/// each step (zero-order hold). [`Case::scenario`](crate::analysis::cases::Case::scenario) gives the TM's three.
 pub struct Scenario<'a> {
     /// Duration (s).
     pub duration: f64,
