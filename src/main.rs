@@ -271,11 +271,12 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
         Task::Case(n) => vec![n],
         Task::Freq => vec![],
     };
-    // The design, the model files (report), each case, the robustness (report, freq).
+    // The design, the model files (report), each case, the robustness (report, freq), the
+    // residual acceleration and the sampled loop (report, freq).
     let total = 1
         + usize::from(matches!(task, Task::Report))
         + cases.len()
-        + usize::from(!matches!(task, Task::Case(_)));
+        + 2 * usize::from(!matches!(task, Task::Case(_)));
     let started = std::time::SystemTime::now();
     let steps = cli::progress::Steps::new(total);
     steps.start("controller design over the declared uncertainty set");
@@ -364,6 +365,38 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
         )
         .map_err(|e| unwritable(&controller, &e))?;
         out.push_str(&robust::summary(&r, config, &a.matrices));
+        let report = matches!(task, Task::Report);
+        steps.start(if report {
+            "residual acceleration and the sampled loop (slowest robust rate over the set)"
+        } else {
+            "the sampled loop"
+        });
+        if report {
+            let residual = report::noise::residual_part(
+                &spec,
+                config,
+                &a.matrices,
+                &r.controller,
+                r.set.ranges.travel_limit,
+            );
+            residual.write(&dir).map_err(written)?;
+            out.push_str(&residual.summary());
+        }
+        // The rate search (every vertex of the set at each probed rate) is the report's.
+        let sampled = report::noise::sampled_part(
+            config,
+            &a.matrices,
+            &r.controller,
+            spec.sampling(&a.chosen.gains),
+            a.chosen.gains.acceleration_hz,
+            if report {
+                report::noise::search_for(&r)
+            } else {
+                report::noise::Search::No
+            },
+        );
+        sampled.write(&dir).map_err(written)?;
+        out.push_str(&sampled.summary());
     }
     drop(steps);
     out.push_str(&files_written(&dir, started));

@@ -69,6 +69,9 @@ fn witness(kind: &SpecErrorKind) -> Witness {
         K::TooMany { .. } => File("too-many-modules.toml"),
         K::InvertedRange { .. } => File("inverted-range.toml"),
         K::Negative(_) => File("negative.toml"),
+        K::NotIncreasing { .. } => File("noise-not-increasing.toml"),
+        K::TooFewPoints(_) => File("noise-too-few-points.toml"),
+        K::DelayOutOfRange { .. } => File("delay-out-of-range.toml"),
         K::NoModules => File("no-modules.toml"),
         K::NoSuchUmbilical { .. } => File("no-such-umbilical.toml"),
         K::AzimuthBoth => File("azimuth-both.toml"),
@@ -100,7 +103,7 @@ fn errors_of(w: Witness) -> Vec<SpecErrorKind> {
 }
 
 /// The witnesses [`witness`] names, one per kind of error.
-const WITNESSES: [Witness; 25] = {
+const WITNESSES: [Witness; 28] = {
     use Witness::{File, Oversized, Unreadable};
     [
         Unreadable,
@@ -123,6 +126,9 @@ const WITNESSES: [Witness; 25] = {
         File("too-many-modules.toml"),
         File("inverted-range.toml"),
         File("negative.toml"),
+        File("noise-not-increasing.toml"),
+        File("noise-too-few-points.toml"),
+        File("delay-out-of-range.toml"),
         File("no-modules.toml"),
         File("no-such-umbilical.toml"),
         File("azimuth-both.toml"),

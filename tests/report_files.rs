@@ -11,13 +11,14 @@ use std::sync::OnceLock;
 use common::cli::{PLOTS, run};
 use glimit::analysis::cases::Case;
 
-/// The report of `specs/glimit.toml`, written once for all the tests of this file.
-fn report() -> &'static Path {
-    static DIR: OnceLock<PathBuf> = OnceLock::new();
+/// The report of `specs/glimit.toml`, written once for all the tests of this file, and what
+/// it printed.
+fn report_and_summary() -> &'static (PathBuf, String) {
+    static DIR: OnceLock<(PathBuf, String)> = OnceLock::new();
     DIR.get_or_init(|| {
         let dir = std::env::temp_dir().join(format!("glimit-report-files-{}", std::process::id()));
         let out = dir.to_str().unwrap();
-        run(&[
+        let stdout = run(&[
             "report",
             "specs/glimit.toml",
             "--draws",
@@ -25,8 +26,13 @@ fn report() -> &'static Path {
             "--out",
             out,
         ]);
-        dir
+        (dir, stdout)
     })
+}
+
+/// The report's directory.
+fn report() -> &'static Path {
+    &report_and_summary().0
 }
 
 fn read(name: &str) -> String {
@@ -244,4 +250,59 @@ fn mu_csv_has_units() {
     let (header, rows) = csv("mu.csv");
     assert_eq!(header, ["f (Hz)", "mu_upper (1)", "mu_lower (1)"]);
     assert!(!rows.is_empty());
+}
+
+#[test]
+fn residual_and_sampled_csvs_have_units_and_are_listed_as_written() {
+    let (header, rows) = csv("residual.csv");
+    assert_units("residual.csv", &header);
+    assert_eq!(
+        header[..4],
+        [
+            "band centre (Hz)",
+            "band lower edge (Hz)",
+            "band upper edge (Hz)",
+            "requirement (m/s^2 RMS)"
+        ]
+    );
+    // Per site (the centre of mass and 3 accelerometers) and axis: the total and 4 sources.
+    assert_eq!(header.len(), 4 + 4 * 3 * 5);
+    assert!(header.contains(&"accelerometer_3_z_accelerometer_noise (m/s^2 RMS)".to_string()));
+    assert!(header.contains(&"centre_of_mass_x_total (m/s^2 RMS)".to_string()));
+    // The 41 one-third-octave bands of 0.01-100 Hz, each with a requirement and a total.
+    assert_eq!(rows.len(), 41);
+    for r in &rows {
+        let limit: f64 = r[3].parse().unwrap();
+        assert!(limit > 0.0 && r[4].parse::<f64>().unwrap() > 0.0, "{r:?}");
+    }
+    let (header, rows) = csv("sampled.csv");
+    assert_units("sampled.csv", &header);
+    assert_eq!(header[0], "f (Hz)");
+    assert!(header.contains(&"discrete_minus_continuous (dB)".to_string()));
+    // Up to Nyquist (1 kHz at the default 2 kHz), not beyond.
+    let last: f64 = rows.last().unwrap()[0].parse().unwrap();
+    assert!(last > 900.0 && last < 1000.0, "{last}");
+    let summary = &report_and_summary().1;
+    let files = summary
+        .lines()
+        .find(|l| l.starts_with("files written to "))
+        .unwrap();
+    for name in [
+        "residual.csv",
+        "residual.svg",
+        "residual.png",
+        "sampled.csv",
+        "sampled.svg",
+        "sampled.png",
+    ] {
+        assert!(files.contains(&format!(" {name} (")), "{name}: {files}");
+    }
+    assert!(
+        summary.contains("\nresidual acceleration: MEETS the ISS requirement"),
+        "{summary}"
+    );
+    assert!(
+        summary.contains("\nsampled loop: 2000 Hz, 1 sample of delay"),
+        "{summary}"
+    );
 }

@@ -137,11 +137,29 @@ mod tests {
             })
             .collect::<Vec<_>>()
             .join("\n");
-        assert!(uncommented.contains("\n[robustness]") && uncommented.contains("\n[control]"));
+        assert!(
+            uncommented.contains("\n[robustness]")
+                && uncommented.contains("\n[control]")
+                && uncommented.contains("\n[noise]")
+        );
         let spec = Spec::parse("uncommented.toml", &uncommented)
             .unwrap_or_else(|e| panic!("{e}\n{uncommented}"));
         let config = spec.resolve_with(&[]).unwrap();
         assert_eq!(spec.payloads.len(), 1);
         assert!(config.body.mass > 25.0);
+        // The sampling keys and the [noise] block, every key of them.
+        let control = spec.control.unwrap();
+        assert_eq!(
+            (
+                control.sample_hz,
+                control.delay_samples,
+                control.actuator_hz
+            ),
+            (Some(2000.0), Some(1), Some(1000.0))
+        );
+        let noise = spec.noise.clone().unwrap();
+        assert!(noise.base_psd.is_some() && noise.requirement.is_some());
+        assert_eq!(noise.position_asd, Some(1e-7));
+        assert!(spec.noise_model().is_ok() && spec.requirement().is_ok());
     }
 }

@@ -12,6 +12,7 @@
 //!   of mass), `direct.svg`, `.png` (f_d to platform acceleration) and `mu.csv`.
 
 mod decimate;
+pub mod noise;
 mod plot;
 
 use std::fmt::Write as _;

@@ -4,13 +4,15 @@
 use std::process::{Command, Output};
 
 /// The plots `glimit report` writes, by stem (each as `.svg` and `.png`).
-pub const PLOTS: [&str; 6] = [
+pub const PLOTS: [&str; 8] = [
     "case1",
     "case2",
     "case3",
     "transmissibility",
     "bode",
     "direct",
+    "residual",
+    "sampled",
 ];
 
 /// `glimit ARGS`, run to completion in the crate's root.

@@ -135,6 +135,27 @@ pub enum SpecErrorKind {
     /// A `[robustness]` scale range or offset that goes below zero.
     #[error("must not be negative, got {0}")]
     Negative(f64),
+    /// A table of `[hz, value]` points whose frequencies do not increase strictly.
+    #[error(
+        "the frequency {hz} Hz does not exceed the previous point's {previous} Hz: the points' frequencies must increase strictly"
+    )]
+    NotIncreasing {
+        /// This point's frequency (Hz).
+        hz: f64,
+        /// The previous point's (Hz).
+        previous: f64,
+    },
+    /// A table of `[hz, value]` points with fewer than two points.
+    #[error("expected at least 2 points [hz, value], found {0}")]
+    TooFewPoints(usize),
+    /// A `delay_samples` outside `0..=max`.
+    #[error("the delay must be a whole number of samples from 0 to {max}, got {value}")]
+    DelayOutOfRange {
+        /// The value given.
+        value: i64,
+        /// The largest accepted.
+        max: usize,
+    },
     /// No `[[module]]`.
     #[error("the spec has no [[module]]: at least one isolator module is required")]
     NoModules,

@@ -1,12 +1,22 @@
 //! What the analysis takes from a spec: the controller's [`Gains`] from the `[control]`
-//! table and the robustness [`Ranges`] from `[robustness]`. The conversions live with the
-//! reader, so that the analysis does not depend on the spec format (`analysis::control`
-//! and `analysis::robust` know nothing of specs).
+//! table, the robustness [`Ranges`] from `[robustness]`, the sampled loop's `Sampling` from
+//! `[control]`'s sampling keys, and the `NoiseModel` and `Requirement` from `[noise]`. The
+//! conversions live with the reader, so that the analysis does not depend on the spec format
+//! (`analysis::control`, `analysis::robust`, `analysis::noise` and `analysis::sampled` know
+//! nothing of specs).
 
 use super::Spec;
 use crate::analysis::control::Gains;
 #[cfg(feature = "std")]
+use crate::analysis::noise::{NoiseError, NoiseModel, Psd, Requirement};
+#[cfg(feature = "std")]
 use crate::analysis::robust::Ranges;
+#[cfg(feature = "std")]
+use crate::analysis::sampled::{DEFAULT_ACTUATOR_HZ, MAX_DELAY, Sampling};
+
+// The reader's bound is the analysis' bound.
+#[cfg(feature = "std")]
+const _: () = assert!(super::MAX_DELAY_SAMPLES == MAX_DELAY);
 
 impl Spec {
     /// The gains of the `[control]` table, with `base` for every key it omits (all of them
@@ -56,6 +66,76 @@ impl Ranges {
     }
 }
 
+#[cfg(feature = "std")]
+impl Spec {
+    /// The noise model of the `[noise]` table, [`NoiseModel::default`] for what it omits.
+    /// The reader has checked every value, so this fails only if the analysis' checks
+    /// disagree with the reader's.
+    pub fn noise_model(&self) -> Result<NoiseModel, NoiseError> {
+        let d = NoiseModel::default();
+        let Some(n) = &self.noise else {
+            return Ok(d);
+        };
+        let model = NoiseModel {
+            accelerometer_asd: n.accelerometer_asd.unwrap_or(d.accelerometer_asd),
+            accelerometer_corner_hz: n
+                .accelerometer_corner_hz
+                .unwrap_or(d.accelerometer_corner_hz),
+            accelerometer_bias: n.accelerometer_bias.unwrap_or(d.accelerometer_bias),
+            position_asd: n.position_asd.unwrap_or(d.position_asd),
+            force_asd: n.force_asd.unwrap_or(d.force_asd),
+            base: n.base_psd.clone().map(Psd::new).transpose()?,
+        };
+        model.validate()?;
+        Ok(model)
+    }
+
+    /// The requirement of `noise.requirement`, [`Requirement::iss`] when absent.
+    pub fn requirement(&self) -> Result<Requirement, NoiseError> {
+        match self.noise.as_ref().and_then(|n| n.requirement.clone()) {
+            Some(points) => Requirement::new(points),
+            None => Ok(Requirement::iss()),
+        }
+    }
+
+    /// Whether `noise.requirement` replaces the ISS curve.
+    pub fn custom_requirement(&self) -> bool {
+        self.noise.as_ref().is_some_and(|n| n.requirement.is_some())
+    }
+
+    /// The sampling of the controller with `gains`: `[control]`'s `sample_hz`,
+    /// `delay_samples` and `actuator_hz` over the defaults of [`Sampling::for_gains`],
+    /// Tustin prewarped at the acceleration bandwidth, capped at a quarter of the rate
+    /// ([`Sampling::at_rate`]).
+    pub fn sampling(&self, gains: &Gains) -> Sampling {
+        let c = self.control.unwrap_or_default();
+        let base = Sampling::for_gains(gains);
+        let s = Sampling {
+            delay_samples: c.delay_samples.unwrap_or(base.delay_samples),
+            actuator_hz: Some(c.actuator_hz.unwrap_or(DEFAULT_ACTUATOR_HZ)),
+            ..base
+        };
+        s.at_rate(c.sample_hz.unwrap_or(base.sample_hz))
+    }
+}
+
+#[cfg(feature = "std")]
+impl NoiseModel {
+    /// The noise model of a spec's `[noise]` table: the same as [`Spec::noise_model`].
+    pub fn from_spec(spec: &Spec) -> Result<NoiseModel, NoiseError> {
+        spec.noise_model()
+    }
+}
+
+#[cfg(feature = "std")]
+impl Sampling {
+    /// The sampling of a spec's `[control]` table for `gains`: the same as
+    /// [`Spec::sampling`].
+    pub fn from_spec(spec: &Spec, gains: &Gains) -> Sampling {
+        spec.sampling(gains)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,5 +177,37 @@ mod tests {
         assert_eq!((ranges.damping, ranges.mass), (d.damping, d.mass));
         assert_eq!(ranges.travel_limit, d.travel_limit);
         assert_eq!(Ranges::from_spec(&with), ranges);
+    }
+
+    #[cfg(feature = "std")]
+    #[test]
+    fn the_noise_and_sampling_keys_override_only_what_they_give() {
+        let without = Spec::parse("glimit.toml", SPEC).unwrap();
+        assert_eq!(without.noise, None);
+        assert_eq!(without.noise_model().unwrap(), NoiseModel::default());
+        assert_eq!(without.requirement().unwrap(), Requirement::iss());
+        let g = Gains::default();
+        let s = without.sampling(&g);
+        assert_eq!(s, Sampling::for_gains(&g));
+        let text = std::format!(
+            "{SPEC}\n[noise]\nforce_asd = 2e-5\nbase_psd = [[0.01, 1e-12], [10, 1e-10]]\nrequirement = [[0.01, 1e-6], [100, 1e-4]]\n\n[control]\nsample_hz = 5\ndelay_samples = 0\n"
+        );
+        let with = Spec::parse("glimit.toml", &text).unwrap();
+        let n = with.noise_model().unwrap();
+        assert_eq!(n.force_asd, 2e-5);
+        assert_eq!(n.accelerometer_asd, NoiseModel::default().accelerometer_asd);
+        assert_eq!(n.base.unwrap().points(), &[(0.01, 1e-12), (10.0, 1e-10)]);
+        assert_eq!(
+            with.requirement().unwrap().points(),
+            &[(0.01, 1e-6), (100.0, 1e-4)]
+        );
+        let s = with.sampling(&g);
+        assert_eq!((s.sample_hz, s.delay_samples), (5.0, 0));
+        assert_eq!(s.actuator_hz, Some(DEFAULT_ACTUATOR_HZ));
+        // Prewarped at f_a = 1 Hz, within a quarter of 5 Hz.
+        assert_eq!(s.prewarp_hz, Some(1.0));
+        assert!(s.validate().is_ok());
+        // The sampling keys are no gains.
+        assert_eq!(with.gains(g), g);
     }
 }

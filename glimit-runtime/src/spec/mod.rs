@@ -23,7 +23,7 @@ use std::string::{String, ToString};
 use std::vec::Vec;
 
 pub use error::{Location, SpecError, SpecErrorKind, SpecErrors};
-pub use read::is_identifier;
+pub use read::{MAX_DELAY_SAMPLES, is_identifier};
 
 /// A scalar of the spec: a number folded at compile time, or a runtime parameter.
 #[derive(Clone, Debug, PartialEq)]
@@ -214,6 +214,31 @@ pub struct Spec {
     pub control: Option<ControlSpec>,
     /// The optional `[robustness]` table: the uncertainty set the analysis must survive.
     pub robustness: Option<RobustnessSpec>,
+    /// The optional `[noise]` table: sensor and actuator noise, the base environment and
+    /// the residual-acceleration requirement.
+    pub noise: Option<NoiseSpec>,
+}
+
+/// The `[noise]` table: the figures of the residual-acceleration analysis
+/// (`glimit_runtime::analysis::noise::NoiseModel` and `Requirement`), each optional with its
+/// default there. Points are `(Hz, value)`, frequencies strictly increasing.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NoiseSpec {
+    /// `accelerometer_asd` ((m/s^2)/sqrt(Hz)): the accelerometers' white floor.
+    pub accelerometer_asd: Option<f64>,
+    /// `accelerometer_corner_hz` (Hz): the accelerometers' 1/f corner (0: white).
+    pub accelerometer_corner_hz: Option<f64>,
+    /// `accelerometer_bias` (m/s^2): the accelerometers' residual bias.
+    pub accelerometer_bias: Option<f64>,
+    /// `position_asd` (m/sqrt(Hz)): the position sensors' white noise.
+    pub position_asd: Option<f64>,
+    /// `force_asd` (N/sqrt(Hz)): the actuators' white force noise.
+    pub force_asd: Option<f64>,
+    /// `base_psd = [[hz, (m/s^2)^2/Hz], ...]`: the base acceleration PSD along each axis.
+    pub base_psd: Option<Vec<(f64, f64)>>,
+    /// `requirement = [[hz, m/s^2], ...]`: one-third-octave band RMS limits (the ISS curve
+    /// when absent).
+    pub requirement: Option<Vec<(f64, f64)>>,
 }
 
 /// The `[robustness]` table: ranges of the parameters the robustness analysis varies
@@ -249,6 +274,13 @@ pub struct ControlSpec {
     /// `cancellation`: the fraction (>= 0) of the modelled umbilical stiffness the position
     /// loop cancels.
     pub cancellation: Option<f64>,
+    /// `sample_hz` (Hz, > 0): the sampled controller's rate. Not a gain: the design still
+    /// runs when only the sampling keys are given.
+    pub sample_hz: Option<f64>,
+    /// `delay_samples` (0..=[`MAX_DELAY_SAMPLES`]): the computation delay, in samples.
+    pub delay_samples: Option<usize>,
+    /// `actuator_hz` (Hz, > 0): the actuators' first-order force bandwidth.
+    pub actuator_hz: Option<f64>,
 }
 
 impl Spec {

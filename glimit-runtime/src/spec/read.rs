@@ -14,8 +14,8 @@ use toml::de::{DeTable, DeValue};
 
 use super::error::{Location, SpecError, SpecErrorKind, SpecErrors};
 use super::{
-    Azimuth, Body, ControlSpec, Inertia, ModuleSpec, Parameter, Payload, Point, RobustnessSpec,
-    Scalar, ScalarValue, Spec, Tensor, UmbilicalSpec,
+    Azimuth, Body, ControlSpec, Inertia, ModuleSpec, NoiseSpec, Parameter, Payload, Point,
+    RobustnessSpec, Scalar, ScalarValue, Spec, Tensor, UmbilicalSpec,
 };
 
 const ROOT_KEYS: &[&str] = &[
@@ -29,6 +29,7 @@ const ROOT_KEYS: &[&str] = &[
     "uncertainty",
     "control",
     "robustness",
+    "noise",
 ];
 const BODY_KEYS: &[&str] = &["mass", "cm", "inertia"];
 const PAYLOAD_KEYS: &[&str] = &["name", "mass", "cm", "inertia"];
@@ -49,7 +50,28 @@ const UMBILICAL_KEYS: &[&str] = &[
     "damping_scale",
 ];
 const UNCERTAINTY_KEYS: &[&str] = &["umbilical"];
-const CONTROL_KEYS: &[&str] = &["position_hz", "acceleration_hz", "leak_hz", "cancellation"];
+const CONTROL_KEYS: &[&str] = &[
+    "position_hz",
+    "acceleration_hz",
+    "leak_hz",
+    "cancellation",
+    "sample_hz",
+    "delay_samples",
+    "actuator_hz",
+];
+const NOISE_KEYS: &[&str] = &[
+    "accelerometer_asd",
+    "accelerometer_corner_hz",
+    "accelerometer_bias",
+    "position_asd",
+    "force_asd",
+    "base_psd",
+    "requirement",
+];
+
+/// The longest computation delay `control.delay_samples` accepts (samples): the sampled-data
+/// analysis' `MAX_DELAY`.
+pub const MAX_DELAY_SAMPLES: usize = 64;
 const ROBUSTNESS_KEYS: &[&str] = &[
     "stiffness",
     "damping",
@@ -619,9 +641,13 @@ impl<'a> Reader<'a> {
         let robustness = Self::get(root, "robustness")
             .and_then(|v| self.table(v, "robustness"))
             .map(|t| self.robustness(t));
+        let noise = Self::get(root, "noise")
+            .and_then(|v| self.table(v, "noise"))
+            .map(|t| self.noise(t));
         Some(Spec {
             control,
             robustness,
+            noise,
             file: self.file.to_owned(),
             name: name?,
             parameters,
@@ -753,12 +779,122 @@ impl<'a> Reader<'a> {
         let position_hz = hz("position_hz");
         let acceleration_hz = hz("acceleration_hz");
         let leak_hz = hz("leak_hz");
+        let sample_hz = hz("sample_hz");
+        let actuator_hz = hz("actuator_hz");
+        let delay_samples = Self::get(t, "delay_samples").and_then(|v| {
+            let key = "control.delay_samples";
+            let DeValue::Integer(_) = v.get_ref() else {
+                self.wrong_type(v, key, "an integer (samples)");
+                return None;
+            };
+            let x = self.number(v, key)? as i64;
+            match usize::try_from(x) {
+                Ok(d) if d <= MAX_DELAY_SAMPLES => Some(d),
+                _ => {
+                    self.error(
+                        v.span().start,
+                        key,
+                        SpecErrorKind::DelayOutOfRange {
+                            value: x,
+                            max: MAX_DELAY_SAMPLES,
+                        },
+                    );
+                    None
+                }
+            }
+        });
         Some(ControlSpec {
             position_hz,
             acceleration_hz,
             leak_hz,
             cancellation: self.non_negative(t, "control", "cancellation"),
+            sample_hz,
+            delay_samples,
+            actuator_hz,
         })
+    }
+
+    /// A table of `[hz, value]` points: at least two, each a pair of numbers, frequencies
+    /// positive and strictly increasing, values non-negative (positive with `positive`).
+    fn points(&mut self, v: &Value<'_>, path: &str, positive: bool) -> Option<Vec<(f64, f64)>> {
+        let items = self.array(v, path)?;
+        let mut out = Vec::with_capacity(items.len());
+        let mut ok = true;
+        for (i, item) in items.iter().enumerate() {
+            let key = format!("{path}[{i}]");
+            let Some(pair) = self.fixed::<f64, 2>(item, &key, |r, x, k| r.number(x, k)) else {
+                ok = false;
+                continue;
+            };
+            let [hz, value] = pair;
+            let entries = match item.get_ref() {
+                DeValue::Array(a) => a,
+                _ => continue,
+            };
+            let (at_hz, at_value) = (entries[0].span().start, entries[1].span().start);
+            if hz <= 0.0 {
+                self.error(at_hz, &format!("{key}[0]"), SpecErrorKind::NotPositive(hz));
+                ok = false;
+            } else if let Some(&(previous, _)) = out.last()
+                && hz <= previous
+            {
+                self.error(
+                    at_hz,
+                    &format!("{key}[0]"),
+                    SpecErrorKind::NotIncreasing { hz, previous },
+                );
+                ok = false;
+            }
+            if positive && value <= 0.0 {
+                self.error(
+                    at_value,
+                    &format!("{key}[1]"),
+                    SpecErrorKind::NotPositive(value),
+                );
+                ok = false;
+            } else if value < 0.0 {
+                self.error(
+                    at_value,
+                    &format!("{key}[1]"),
+                    SpecErrorKind::Negative(value),
+                );
+                ok = false;
+            }
+            out.push((hz, value));
+        }
+        if items.len() < 2 {
+            self.error(
+                v.span().start,
+                path,
+                SpecErrorKind::TooFewPoints(items.len()),
+            );
+            return None;
+        }
+        ok.then_some(out)
+    }
+
+    /// The `[noise]` table: non-negative noise figures and the two tables of points.
+    fn noise(&mut self, t: &DeTable<'_>) -> NoiseSpec {
+        self.unknown_keys(t, "noise", NOISE_KEYS);
+        let mut get = |key: &str| self.non_negative(t, "noise", key);
+        let accelerometer_asd = get("accelerometer_asd");
+        let accelerometer_corner_hz = get("accelerometer_corner_hz");
+        let accelerometer_bias = get("accelerometer_bias");
+        let position_asd = get("position_asd");
+        let force_asd = get("force_asd");
+        let base_psd =
+            Self::get(t, "base_psd").and_then(|v| self.points(v, "noise.base_psd", false));
+        let requirement =
+            Self::get(t, "requirement").and_then(|v| self.points(v, "noise.requirement", true));
+        NoiseSpec {
+            accelerometer_asd,
+            accelerometer_corner_hz,
+            accelerometer_bias,
+            position_asd,
+            force_asd,
+            base_psd,
+            requirement,
+        }
     }
 }
 

@@ -1,0 +1,485 @@
+//! The residual-acceleration and sampled-loop sections of `glimit report` (issue 14), checked
+//! against computations the report does not share: each verdict in the direction that could
+//! make it false (a noisy accelerometer EXCEEDS, a 5 Hz controller is UNSTABLE by the
+//! eigenvalues of a loop built here by hand), each number against the library within its
+//! printing precision, and the new spec keys' errors located at file:line:col.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::cli::{glimit, run, text};
+use common::design::{designed, reference};
+
+use glimit::analysis::control::Controller;
+use glimit::analysis::freq::{refined_grid, resonances};
+use glimit::analysis::noise::{BAND_RANGE, NoiseModel, Requirement, residual};
+use glimit::analysis::robust::travel::MICRO_G;
+use glimit::analysis::robust::{Ranges, UncertaintySet};
+use glimit::analysis::sampled::{Sampling, compare, slowest_robust_rate};
+use glimit::{Config, Matrices};
+use nalgebra::DMatrix;
+
+/// The designed gains written out in `[control]`, so that no design runs (and the test knows
+/// the controller), with `extra` lines in the table.
+fn control(extra: &str) -> String {
+    let g = designed();
+    format!(
+        "\n[control]\nposition_hz = {}\nacceleration_hz = {}\nleak_hz = {}\ncancellation = {}\n{extra}",
+        g.position_hz, g.acceleration_hz, g.leak_hz, g.cancellation
+    )
+}
+
+fn spec_text() -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml"))
+        .unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("glimit-noise-report-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// `glimit report` of the reference spec with `tail` appended; its stdout.
+fn report(name: &str, tail: &str) -> String {
+    let path = scratch(&format!("{name}.toml"));
+    std::fs::write(&path, spec_text() + tail).unwrap();
+    let out = scratch(&format!("out-{name}"));
+    run(&[
+        "report",
+        path.to_str().unwrap(),
+        "--draws",
+        "50",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+/// The line of `out` that starts with `prefix`.
+fn line<'a>(out: &'a str, prefix: &str) -> &'a str {
+    out.lines()
+        .find(|l| l.starts_with(prefix))
+        .unwrap_or_else(|| panic!("no `{prefix}` line in:\n{out}"))
+}
+
+/// The number after `before` in `line`, up to the next space, comma, `)` or `;`.
+fn number_after(line: &str, before: &str) -> f64 {
+    let rest = &line[line
+        .find(before)
+        .unwrap_or_else(|| panic!("`{before}` not in `{line}`"))
+        + before.len()..];
+    let end = rest.find([' ', ',', ')', ';']).unwrap_or(rest.len());
+    rest[..end]
+        .parse()
+        .unwrap_or_else(|e| panic!("`{}` in `{line}`: {e}", &rest[..end]))
+}
+
+/// The sampled closed loop built by hand: the plant with a first-order actuator lag
+/// `u_a' = w_a (u_cmd - u_a)` discretized by nalgebra's matrix exponential of the augmented
+/// matrix (not the library's `zoh`), the controller by Tustin prewarped at `prewarp_hz`,
+/// and one sample of delay: state `[x; u_a; x_c; q]`, `q` the command in flight. Its
+/// largest eigenvalue modulus, by nalgebra's Schur decomposition.
+fn hand_built_modulus(
+    m: &Matrices,
+    k: &Controller,
+    fs: f64,
+    actuator_hz: f64,
+    prewarp_hz: f64,
+) -> f64 {
+    let (n, nu, ns, nc) = (m.a.nrows(), m.b2.ncols(), m.c_sensor.nrows(), k.ac.nrows());
+    let t = 1.0 / fs;
+    let wa = std::f64::consts::TAU * actuator_hz;
+    let na = n + nu;
+    // [[A_aug, B_aug], [0, 0]] T, A_aug = [[A, B2], [0, -wa I]], B_aug = [0; wa I].
+    let mut aug = DMatrix::<f64>::zeros(na + nu, na + nu);
+    aug.view_mut((0, 0), (n, n)).copy_from(&m.a);
+    aug.view_mut((0, n), (n, nu)).copy_from(&m.b2);
+    aug.view_mut((n, n), (nu, nu)).fill_diagonal(-wa);
+    aug.view_mut((n, na), (nu, nu)).fill_diagonal(wa);
+    let e = (aug * t).exp();
+    let phi = e.view((0, 0), (na, na)).into_owned();
+    let gamma = e.view((0, na), (na, nu)).into_owned();
+    // Sensors of the augmented plant: y = C_s x + D_2s u_a.
+    let mut cy = DMatrix::<f64>::zeros(ns, na);
+    cy.view_mut((0, 0), (ns, n)).copy_from(&m.c_sensor);
+    cy.view_mut((0, n), (ns, nu)).copy_from(&m.d2_sensor);
+    // Tustin, s = alpha (z - 1) / (z + 1).
+    let wp = std::f64::consts::TAU * prewarp_hz;
+    let alpha = wp / (wp * t / 2.0).tan();
+    let id = DMatrix::<f64>::identity(nc, nc);
+    let inv = (&id * alpha - &k.ac).try_inverse().unwrap();
+    let ad = &inv * (&id * alpha + &k.ac);
+    let bd = &inv * &k.bc * 2.0;
+    let cd = &k.cc * &inv * alpha;
+    let dd = &k.dc + &k.cc * &inv * &k.bc;
+    let size = na + nc + nu;
+    let mut a = DMatrix::<f64>::zeros(size, size);
+    a.view_mut((0, 0), (na, na)).copy_from(&phi);
+    a.view_mut((0, na + nc), (na, nu)).copy_from(&gamma);
+    a.view_mut((na, 0), (nc, na)).copy_from(&(&bd * &cy));
+    a.view_mut((na, na), (nc, nc)).copy_from(&ad);
+    a.view_mut((na + nc, 0), (nu, na)).copy_from(&(&dd * &cy));
+    a.view_mut((na + nc, na), (nu, nc)).copy_from(&cd);
+    a.complex_eigenvalues()
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max)
+}
+
+fn default_set(config: &Config) -> UncertaintySet {
+    UncertaintySet::new(
+        Ranges::default(),
+        config.umbilical_count(),
+        config.module_count(),
+    )
+}
+
+#[test]
+fn the_verdicts_and_their_numbers_match_independent_computations() {
+    // Two reports at once: the defaults, and a 100x noisier accelerometer on a controller
+    // sampled at 5 Hz.
+    let (quiet, loud) = std::thread::scope(|s| {
+        let q = s.spawn(|| report("quiet", &control("")));
+        let l = report(
+            "loud",
+            &(control("sample_hz = 5\n") + "\n[noise]\naccelerometer_asd = 1.96133e-3\n"),
+        );
+        (q.join().unwrap(), l)
+    });
+    let (config, m, k) = reference();
+    let g = designed();
+
+    // Residual acceleration: the library's verdict, recomputed here for both noise models.
+    let margin = |noise: &NoiseModel| {
+        residual(&config, &m, &k, noise, &Requirement::iss(), BAND_RANGE)
+            .unwrap()
+            .verdict()
+            .unwrap()
+    };
+    let quiet_v = margin(&NoiseModel::default());
+    let loud_noise = NoiseModel {
+        accelerometer_asd: 1.96133e-3,
+        ..NoiseModel::default()
+    };
+    let loud_v = margin(&loud_noise);
+    let q = line(&quiet, "residual acceleration: ");
+    let l = line(&loud, "residual acceleration: ");
+    println!("{q}\n{l}");
+    assert!(
+        q.starts_with("residual acceleration: MEETS the ISS requirement"),
+        "{q}"
+    );
+    assert!(
+        l.starts_with("residual acceleration: EXCEEDS the ISS requirement"),
+        "{l}"
+    );
+    let (qm, lm) = (number_after(q, "margin "), number_after(l, "margin "));
+    assert!(
+        (qm - quiet_v.margin_db).abs() <= 0.05 + 1e-9,
+        "{qm} vs {quiet_v:?}"
+    );
+    assert!(
+        (lm - loud_v.margin_db).abs() <= 0.05 + 1e-9,
+        "{lm} vs {loud_v:?}"
+    );
+    assert!(quiet_v.meets && qm > 0.0 && !loud_v.meets && lm < 0.0);
+    // Independently of the library's verdict: the worst band is all accelerometer noise, so
+    // 100 times its ASD costs 40 dB of margin (to the other sources' share and rounding).
+    assert!(((qm - lm) - 40.0).abs() < 0.15, "{qm} - {lm}");
+    let site = &config_sites(&config)[loud_v.site];
+    assert!(
+        l.contains(&format!("{site} {}:", ["x", "y", "z"][loud_v.axis])),
+        "{l}"
+    );
+    let rms = number_after(l, &format!("{site} {}: ", ["x", "y", "z"][loud_v.axis]));
+    assert!(
+        (rms / (loud_v.rms / MICRO_G) - 1.0).abs() < 0.005,
+        "{rms} vs {loud_v:?}"
+    );
+    assert!(
+        l.contains("largest contributor there: accelerometer noise"),
+        "{l}"
+    );
+    // The assumptions are stated: defaults marked, the override not.
+    let assumed = line(&quiet, "residual acceleration, noise figures");
+    assert!(assumed.contains("accelerometer noise 2.000 micro-g/sqrt(Hz) with a 1/f corner at 0.1 Hz (assumed default)"), "{assumed}");
+    let overridden = line(&loud, "residual acceleration, noise figures");
+    assert!(
+        overridden
+            .contains("accelerometer noise 200.000 micro-g/sqrt(Hz) with a 1/f corner at 0.1 Hz;"),
+        "{overridden}"
+    );
+
+    // The sampled loop: stable at 2 kHz and unstable at 5 Hz, by the hand-built loop.
+    let qs = line(&quiet, "sampled loop: ");
+    let ls = line(&loud, "sampled loop: ");
+    println!("{qs}\n{ls}");
+    assert!(qs.starts_with("sampled loop: 2000 Hz, 1 sample of delay, actuator lag 1000 Hz, Tustin prewarped at 8 Hz: STABLE (largest |z| "), "{qs}");
+    // At 5 Hz the prewarping frequency is capped at a quarter of the rate.
+    assert!(ls.starts_with("sampled loop: 5 Hz, 1 sample of delay, actuator lag 1000 Hz, Tustin prewarped at 1.25 Hz: UNSTABLE (largest |z| "), "{ls}");
+    let fast = hand_built_modulus(&m, &k, 2000.0, 1000.0, g.acceleration_hz);
+    let slow = hand_built_modulus(&m, &k, 5.0, 1000.0, 1.25);
+    println!("by hand: largest |z| {fast:.10} at 2 kHz, {slow:.6} at 5 Hz");
+    assert!(fast < 1.0 && slow > 1.0, "{fast} {slow}");
+    let printed_fast = number_after(qs, "largest |z| ");
+    let printed_slow = number_after(ls, "largest |z| ");
+    assert!(
+        (printed_fast - fast).abs() < 1e-8,
+        "{printed_fast} vs {fast}"
+    );
+    assert!(
+        (printed_slow / slow - 1.0).abs() < 1e-6,
+        "{printed_slow} vs {slow}"
+    );
+    // No comparison for an unstable loop, and no file.
+    assert!(!ls.contains("within"), "{ls}");
+    assert!(!scratch("out-loud").join("sampled.csv").exists());
+    assert!(scratch("out-quiet").join("sampled.csv").exists());
+
+    // The numbers of the stable loop, against the library.
+    let sampling = Sampling::for_gains(&g);
+    let eig =
+        glimit::analysis::eigen::eigenvalues(&glimit::analysis::control::ClosedLoop::new(&m, &k).a)
+            .unwrap();
+    let grid = refined_grid(1e-3, 0.999 * sampling.nyquist_hz(), 20, &resonances(&eig));
+    let c = compare(&config, &m, &k, &sampling, &grid).unwrap();
+    let within = number_after(qs, "within ");
+    assert!(
+        (within - c.worst_below_tenth.0).abs() <= 0.005 + 1e-9,
+        "{within} vs {:?}",
+        c.worst_below_tenth
+    );
+    let set = default_set(&config);
+    let r = slowest_robust_rate(&config, &set, &k, &sampling, [1.0, 20_000.0]).unwrap();
+    for s in [qs, ls] {
+        let rate = number_after(s, "slowest robust rate ");
+        assert!((rate / r.stable_hz - 1.0).abs() < 0.006, "{rate} vs {r:?}");
+        let unstable = number_after(s, "unstable at ");
+        assert!(
+            (unstable / r.unstable_hz.unwrap() - 1.0).abs() < 0.006,
+            "{s}"
+        );
+        assert!(s.contains(&format!(
+            "over the nominal plant and {} vertices",
+            r.plants - 1
+        )));
+    }
+    // The search's answer is a rate at which the hand-built nominal loop is stable, and the
+    // 5 Hz of the loud spec is far below it.
+    assert!(
+        hand_built_modulus(
+            &m,
+            &k,
+            r.stable_hz,
+            1000.0,
+            g.acceleration_hz.min(r.stable_hz / 4.0)
+        ) < 1.0
+    );
+    assert!(r.unstable_hz.unwrap() > 5.0);
+    for name in ["out-quiet", "out-loud"] {
+        std::fs::remove_dir_all(scratch(name)).ok();
+    }
+}
+
+/// The names of the sites, as the report prints them.
+fn config_sites(config: &Config) -> Vec<String> {
+    glimit::analysis::freq::sites(config)
+        .into_iter()
+        .map(|s| s.name)
+        .collect()
+}
+
+#[test]
+fn only_the_sampling_keys_leave_the_design_running() {
+    // `glimit freq` with a [control] of sampling keys only: the controller is designed, and
+    // the sampled line uses the keys.
+    let path = scratch("sampling-only.toml");
+    std::fs::write(
+        &path,
+        spec_text() + "\n[control]\nsample_hz = 500\ndelay_samples = 2\nactuator_hz = 300\n",
+    )
+    .unwrap();
+    let out = scratch("out-sampling-only");
+    let stdout = run(&[
+        "freq",
+        path.to_str().unwrap(),
+        "--draws",
+        "20",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        stdout.contains("controller (designed by glimit, robust over the set): "),
+        "{stdout}"
+    );
+    let s = line(&stdout, "sampled loop: ");
+    assert!(
+        s.starts_with("sampled loop: 500 Hz, 2 samples of delay, actuator lag 300 Hz, Tustin prewarped at 8 Hz: "),
+        "{s}"
+    );
+    // freq leaves the rate search and the residual to the report.
+    assert!(!s.contains("slowest robust rate"), "{s}");
+    assert!(!stdout.contains("residual acceleration"), "{stdout}");
+    assert!(stdout.contains("sampled.csv ("), "{stdout}");
+    std::fs::remove_dir_all(out).ok();
+}
+
+#[test]
+fn bad_noise_and_sampling_keys_are_errors_at_their_place() {
+    let base = spec_text();
+    // The appended table starts after a blank line: its first key is on this line.
+    let first = base.lines().count() + 3;
+    let cases: [(&str, &str); 9] = [
+        (
+            "[noise]\naccelerometer_asd = -1e-6\n",
+            "21:noise.accelerometer_asd: must not be negative, got -0.000001",
+        ),
+        (
+            "[noise]\nforce_asd = \"loud\"\n",
+            "13:noise.force_asd: expected a number, found a string",
+        ),
+        (
+            "[noise]\nbase_psd = [[1.0, 1e-12], [1.0, 1e-12]]\n",
+            "28:noise.base_psd[1][0]: the frequency 1 Hz does not exceed the previous point's 1 Hz: the points' frequencies must increase strictly",
+        ),
+        (
+            "[noise]\nrequirement = [[0.0, 1e-6], [1.0, 1e-6]]\n",
+            "17:noise.requirement[0][0]: must be a positive number, got 0",
+        ),
+        (
+            "[noise]\nrequirement = [[0.1, 1e-6]]\n",
+            "15:noise.requirement: expected at least 2 points [hz, value], found 1",
+        ),
+        (
+            "[noise]\nbase_psd = [[0.1, 1e-12, 3.0], [1.0, 1e-12]]\n",
+            "13:noise.base_psd[0]: expected an array of 2 entries, found 3",
+        ),
+        (
+            "[control]\nsample_hz = 0\n",
+            "13:control.sample_hz: must be a positive number, got 0",
+        ),
+        (
+            "[control]\ndelay_samples = 65\n",
+            "17:control.delay_samples: the delay must be a whole number of samples from 0 to 64, got 65",
+        ),
+        (
+            "[control]\ndelay_samples = 1.5\n",
+            "17:control.delay_samples: expected an integer (samples), found a float",
+        ),
+    ];
+    for (i, (table, want)) in cases.iter().enumerate() {
+        let path = scratch(&format!("bad-{i}.toml"));
+        std::fs::write(&path, format!("{base}\n{table}")).unwrap();
+        let shown = path.display().to_string();
+        let out = glimit(&["check", &shown]);
+        let (stdout, stderr) = text(&out);
+        assert_eq!(out.status.code(), Some(2), "{table}: {stdout}");
+        let (col, rest) = want.split_once(':').unwrap();
+        assert_eq!(
+            stderr,
+            format!("error: {shown}:{first}:{col}: {rest}\n"),
+            "{table}"
+        );
+    }
+    // actuator_hz negative, and the table of the wrong type.
+    let path = scratch("bad-actuator.toml");
+    std::fs::write(&path, format!("{base}\n[control]\nactuator_hz = -3\n")).unwrap();
+    let (_, stderr) = text(&glimit(&["check", path.to_str().unwrap()]));
+    assert!(
+        stderr.contains(&format!(
+            ":{first}:15: control.actuator_hz: must be a positive number, got -3"
+        )),
+        "{stderr}"
+    );
+    // A top-level key must come before the first table.
+    std::fs::write(&path, format!("noise = 3\n{base}")).unwrap();
+    let (_, stderr) = text(&glimit(&["check", path.to_str().unwrap()]));
+    assert_eq!(
+        stderr,
+        format!(
+            "error: {}:1:9: noise: expected a table, found an integer\n",
+            path.display()
+        )
+    );
+}
+
+#[test]
+fn extreme_noise_and_sampling_finish_without_non_finite_numbers() {
+    // Sampling far too slow and far too fast, the longest delay with a crawling actuator,
+    // and noise figures that overflow or vanish: every section finishes and says something
+    // finite (`freq` for the sampling, `report` for the residual with the gains given).
+    let cases = [
+        ("freq", "slowest", control("sample_hz = 1e-6\n")),
+        ("freq", "fastest", control("sample_hz = 1e9\n")),
+        (
+            "freq",
+            "longest-delay",
+            control("delay_samples = 64\nactuator_hz = 1e-6\n"),
+        ),
+        (
+            "report",
+            "overflowing-noise",
+            control("") + "\n[noise]\naccelerometer_asd = 1e200\n",
+        ),
+        (
+            "report",
+            "silence",
+            control("")
+                + "\n[noise]\naccelerometer_asd = 0\naccelerometer_corner_hz = 0\naccelerometer_bias = 0\nposition_asd = 0\nforce_asd = 0\n",
+        ),
+    ];
+    let outputs: Vec<(String, String, String)> = std::thread::scope(|s| {
+        let handles: Vec<_> = cases
+            .iter()
+            .map(|(command, name, tail)| {
+                s.spawn(move || {
+                    let path = scratch(&format!("{name}.toml"));
+                    std::fs::write(&path, spec_text() + tail).unwrap();
+                    let out = scratch(&format!("out-{name}"));
+                    let stdout = run(&[
+                        command,
+                        path.to_str().unwrap(),
+                        "--draws",
+                        "20",
+                        "--out",
+                        out.to_str().unwrap(),
+                    ]);
+                    (name.to_string(), command.to_string(), stdout)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (name, command, stdout) in &outputs {
+        for l in stdout.lines() {
+            let bad = l
+                .split(|c: char| !c.is_ascii_alphanumeric())
+                .any(|w| matches!(w.to_ascii_lowercase().as_str(), "nan" | "inf" | "infinity"));
+            assert!(!bad, "{name}: {l}");
+        }
+        println!("{name}: {}", line(stdout, "sampled loop: "));
+        if command == "report" {
+            println!("{name}: {}", line(stdout, "residual acceleration: "));
+        }
+    }
+    let by = |n: &str| &outputs.iter().find(|o| o.0 == n).unwrap().2;
+    assert!(
+        line(by("overflowing-noise"), "residual acceleration: ")
+            .contains("not computed: noise: the residual is not finite")
+    );
+    assert!(
+        line(by("silence"), "residual acceleration: ")
+            .contains("MEETS the ISS requirement (worst band")
+    );
+    assert!(line(by("silence"), "residual acceleration: ").contains("margin unbounded"));
+    // A rate so fast that the slow poles sit within rounding of the unit circle says so.
+    assert!(
+        line(by("fastest"), "sampled loop: ").contains("the verdict is not resolved"),
+        "{}",
+        by("fastest")
+    );
+    for (_, name, _) in &cases {
+        std::fs::remove_dir_all(scratch(&format!("out-{name}"))).ok();
+    }
+}
