@@ -16,8 +16,12 @@ use glimit::analysis::simulate::Trace;
 use glimit::spec::Spec;
 use nalgebra::DMatrix;
 
-/// A command that runs longer than this hangs.
-const TIMEOUT: Duration = Duration::from_secs(120);
+/// A command that runs longer than this hangs. Raised from 120 s when `report` gained the
+/// slowest-robust-rate search (a bisection over the nominal plant and every vertex of the set,
+/// about 14 s in a release build): on a 2-core machine shared with other jobs, reports of the
+/// corpus's extreme gains exceeded 120 s in this test's build (the search is bounded: a fixed
+/// tolerance over a fixed range). The test asserts termination; 300 s is still a hang to a user.
+const TIMEOUT: Duration = Duration::from_secs(300);
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
