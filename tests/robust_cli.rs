@@ -220,3 +220,60 @@ fn the_travel_verdict_says_exceeds_when_it_does() {
     );
     std::fs::remove_file(path).ok();
 }
+
+#[test]
+fn the_rate_search_is_skipped_when_vertices_are_unstable_in_continuous_time() {
+    // The hand-tuned gains: some vertices of the default set are unstable with no sampling
+    // at all, so no sample rate keeps every vertex stable and the report says why it did not
+    // search. The counts it prints are the vertex sweep's, and there is at least one.
+    use glimit::analysis::control::Gains;
+    use glimit::analysis::robust::{Ranges, UncertaintySet, assess};
+    let extra = "\n[control]\nposition_hz = 0.008\nacceleration_hz = 1.0\nleak_hz = 0.0001\ncancellation = 1.0\n";
+    let path = spec_with("rate-skip", extra);
+    let dir = std::env::temp_dir().join(format!("glimit-rate-skip-{}", std::process::id()));
+    let out = run(&[
+        "report",
+        path.to_str().unwrap(),
+        "--draws",
+        "20",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let line = out
+        .lines()
+        .find(|l| l.starts_with("sampled loop:"))
+        .unwrap_or_else(|| panic!("{out}"));
+    let config = common::config_of(&path);
+    let set = UncertaintySet::new(
+        Ranges::default(),
+        config.umbilical_count(),
+        config.module_count(),
+    );
+    let gains = Gains {
+        position_hz: 0.008,
+        acceleration_hz: 1.0,
+        leak_hz: 0.0001,
+        cancellation: 1.0,
+    };
+    let a = assess(&config, &set, &gains, 20, 1).unwrap();
+    let v = a.vertices.expect("the default set's vertices are swept");
+    assert!(v.stable < v.count, "{} of {} stable", v.stable, v.count);
+    assert!(
+        line.contains(&format!(
+            "slowest robust rate not searched: {} of the {} vertices are unstable in continuous time",
+            v.count - v.stable,
+            v.count
+        )),
+        "{line}"
+    );
+    // No rate is claimed.
+    let claimed = line
+        .match_indices("slowest robust rate ")
+        .any(|(i, m)| line[i + m.len()..].starts_with(|c: char| c.is_ascii_digit()));
+    assert!(
+        !claimed && !line.contains("robustly stable at every rate"),
+        "{line}"
+    );
+    std::fs::remove_file(path).ok();
+    std::fs::remove_dir_all(dir).ok();
+}
