@@ -211,6 +211,17 @@ fn draw() -> impl Strategy<Value = GLimitSymbolic> {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 200, failure_persistence: None, ..ProptestConfig::default() })]
 
+    /// `state_space_to()` over a plant of NaN (so that an entry it skipped would show) is
+    /// `state_space()`, to the bit.
+    #[test]
+    fn state_space_to_is_state_space(m in draw()) {
+        let mut ss = m.state_space();
+        prop_assert_eq!(bits(&ss), bits(&m.state_space()));
+        fill_nan(&mut ss);
+        m.state_space_to(&mut ss);
+        prop_assert_eq!(bits(&ss), bits(&m.state_space()));
+    }
+
     #[test]
     fn random_parameters_match_the_reference(m in draw()) {
         prop_assert_eq!(m.check(), Ok(()));
@@ -244,6 +255,63 @@ fn specs_are_tracked_for_rebuilds() {
             path.display()
         );
     }
+}
+
+/// Every entry of a plant, as bits (so that 0.0 and -0.0 differ, and NaN equals itself).
+fn bits<const NU: usize, const NY: usize>(ss: &glimit::StateSpace<f64, NU, NY>) -> Vec<u64> {
+    [
+        ss.a.as_slice(),
+        ss.b1.as_slice(),
+        ss.b2.as_slice(),
+        ss.c.as_slice(),
+        ss.d1.as_slice(),
+        ss.d2.as_slice(),
+    ]
+    .concat()
+    .iter()
+    .map(|x| x.to_bits())
+    .collect()
+}
+
+fn fill_nan<const NU: usize, const NY: usize>(ss: &mut glimit::StateSpace<f64, NU, NY>) {
+    ss.a.fill(f64::NAN);
+    ss.b1.fill(f64::NAN);
+    ss.b2.fill(f64::NAN);
+    ss.c.fill(f64::NAN);
+    ss.d1.fill(f64::NAN);
+    ss.d2.fill(f64::NAN);
+}
+
+/// `state_space_to()` on every spec's model: over a plant of NaN it writes `state_space()`.
+#[test]
+fn state_space_to_writes_the_whole_plant_on_every_spec() {
+    let quad = Quad {
+        k_cool: 0.7,
+        label: "",
+    };
+    let mut q = quad.state_space();
+    fill_nan(&mut q);
+    quad.state_space_to(&mut q);
+    assert_eq!(bits(&q), bits(&quad.state_space()));
+    let mut g = GLimit.state_space();
+    fill_nan(&mut g);
+    GLimit.state_space_to(&mut g);
+    assert_eq!(bits(&g), bits(&GLimit::STATE_SPACE));
+    let mut s = Stable {}.state_space();
+    fill_nan(&mut s);
+    Stable {}.state_space_to(&mut s);
+    assert_eq!(bits(&s), bits(&Stable {}.state_space()));
+    // It is `const`, as the other methods are.
+    const AT_COMPILE_TIME: glimit::StateSpace<f64, 6, 12> = {
+        let mut ss = GLimitSymbolic::REFERENCE.state_space();
+        ss.a.data.0[0][0] = f64::NAN;
+        GLimitSymbolic::REFERENCE.state_space_to(&mut ss);
+        ss
+    };
+    assert_eq!(
+        bits(&AT_COMPILE_TIME),
+        bits(&GLimitSymbolic::REFERENCE.state_space())
+    );
 }
 
 /// The in-place update gives the same plant as a fresh evaluation, after parameters change.

@@ -226,3 +226,117 @@ fn numbers_beyond_f32_are_an_error_of_f32_models() {
     let container = container_of(W1, &within, ScalarType::F32);
     assert!(expand_spec(&container, W1, within.as_bytes(), None).is_ok());
 }
+
+/// The `set(&mut ss.X, i, j, value)` statements of the generated method `name`, in order:
+/// (X, i, j, whether the value is the literal 0.0).
+fn sets_of(file: &syn::File, name: &str) -> Vec<(String, usize, usize, bool)> {
+    let method = file
+        .items
+        .iter()
+        .flat_map(|item| match item {
+            syn::Item::Const(c) => match &*c.expr {
+                syn::Expr::Block(b) => b.block.stmts.clone(),
+                _ => Vec::new(),
+            },
+            _ => Vec::new(),
+        })
+        .filter_map(|stmt| match stmt {
+            syn::Stmt::Item(syn::Item::Impl(i)) if i.trait_.is_none() => Some(i.items),
+            _ => None,
+        })
+        .flatten()
+        .find_map(|item| match item {
+            syn::ImplItem::Fn(f) if f.sig.ident == name => Some(f),
+            _ => None,
+        })
+        .unwrap_or_else(|| panic!("no method {name}"));
+    let int = |e: &syn::Expr| match e {
+        syn::Expr::Lit(syn::ExprLit {
+            lit: syn::Lit::Int(i),
+            ..
+        }) => i.base10_parse::<usize>().unwrap(),
+        _ => panic!("not an index: {}", quote::quote!(#e)),
+    };
+    method
+        .block
+        .stmts
+        .iter()
+        .filter_map(|stmt| match stmt {
+            syn::Stmt::Expr(syn::Expr::Call(call), _) => Some(call),
+            _ => None,
+        })
+        .filter(|call| matches!(&*call.func, syn::Expr::Path(p) if p.path.is_ident("set")))
+        .map(|call| {
+            let args: Vec<&syn::Expr> = call.args.iter().collect();
+            let place = args[0];
+            let place = quote::quote!(#place).to_string();
+            let key = place.rsplit('.').next().unwrap().trim().to_string();
+            let zero = matches!(args[3], syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Float(f), .. })
+                if f.base10_parse::<f64>().unwrap() == 0.0);
+            (key, int(args[1]), int(args[2]), zero)
+        })
+        .collect()
+}
+
+/// `state_space_to()` writes every entry of the plant exactly once, and a run of zeros
+/// stored one after another never leaves its column (so it stays stores; see
+/// `Entries::Every`), on each spec with runtime parameters, in f64 and f32. (An all-numeric
+/// spec's `state_space_to()` assigns the `const` plant.)
+#[test]
+fn state_space_to_writes_every_entry_once_and_zeros_column_by_column() {
+    for file in ["specs/glimit-symbolic.toml", "specs/quad.toml"] {
+        for scalar in [ScalarType::F64, ScalarType::F32] {
+            let text = read(file);
+            let container = container_of(file, &text, scalar);
+            let spec = glimit_runtime::spec::Spec::parse(file, &text).unwrap();
+            let code = expand_spec(&container, file, text.as_bytes(), None)
+                .unwrap_or_else(|f| panic!("{}", f.error));
+            let parsed: syn::File = syn::parse2(code).unwrap();
+            let sets = sets_of(&parsed, "state_space_to");
+            let mut g = Graph::new();
+            let model = tm::build(&mut g, &spec);
+            let shapes = crate::emit::plant_outputs(&model).map(|(k, m)| (k, m.rows, m.cols));
+            let entries: usize = shapes.iter().map(|(_, r, c)| r * c).sum();
+            let mut seen = std::collections::BTreeSet::new();
+            for (k, i, j, _) in &sets {
+                let (_, r, c) = shapes
+                    .iter()
+                    .find(|(key, ..)| key == k)
+                    .unwrap_or_else(|| panic!("{file}: unknown place {k}"));
+                assert!(i < r && j < c, "{file}: {k}[{i}, {j}] is outside {r}x{c}");
+                assert!(
+                    seen.insert((k.clone(), *i, *j)),
+                    "{file}: {k}[{i}, {j}] twice"
+                );
+            }
+            assert_eq!(
+                seen.len(),
+                entries,
+                "{file} {scalar:?}: not every entry is written"
+            );
+            for run in sets.split(|(.., zero)| !zero).filter(|run| !run.is_empty()) {
+                let (k, _, j, _) = &run[0];
+                assert!(
+                    run.iter().all(|(k2, _, j2, _)| k2 == k && j2 == j),
+                    "{file}: a run of zeros crosses from {k} column {j}: {run:?}"
+                );
+            }
+            // And the in-place update writes none of the constant entries.
+            let update = sets_of(&parsed, "update_state_space");
+            let (computed, constant): (Vec<_>, Vec<_>) = model
+                .plant
+                .a
+                .e
+                .iter()
+                .enumerate()
+                .partition(|(_, id)| g.value(**id).is_none());
+            let in_a: Vec<_> = update.iter().filter(|(k, ..)| k == "a").collect();
+            assert_eq!(
+                in_a.len(),
+                computed.len(),
+                "{file}: update writes A's computed entries"
+            );
+            assert!(!constant.is_empty(), "{file}: A has constant entries");
+        }
+    }
+}

@@ -59,6 +59,22 @@ impl<'m> Output<'m> {
     }
 }
 
+/// Which entries [`Emitter::statements`] writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Entries {
+    /// Those that depend on runtime parameters: an in-place update of a plant whose
+    /// constant entries are already there.
+    Computed,
+    /// Every entry, whatever the place held. The constant entries of a column are written
+    /// just before its first computed entry (the columns without any, first), its zeros
+    /// before its other constants. So the zeros stored one after another, with no other
+    /// store between them, are one column's (or those of whole columns of zeros): LLVM
+    /// merges a run of four or more into a `memset`, which compiles to stores up to 32 bytes
+    /// and to a call beyond (see BENCHMARKS.md), and a run that went on into the next column
+    /// would be that call.
+    Every,
+}
+
 /// Writes bodies over the algebra graph `g`.
 pub struct Emitter<'a> {
     /// The model's graph.
@@ -117,21 +133,34 @@ impl Emitter<'_> {
     pub fn constants(&self, outputs: &[Output<'_>]) -> TokenStream {
         let mut out = TokenStream::new();
         for o in outputs {
-            let mut first = true;
-            for j in 0..o.mat.cols {
-                for i in 0..o.mat.rows {
-                    if let Some(x) = self.g.value(o.mat.at(i, j)).filter(|x| *x != 0.0) {
-                        if std::mem::replace(&mut first, false) {
-                            out.extend(doc(&format!("{}: the constant entries", o.label)));
-                        }
-                        let (place, x, i, j) =
-                            (&o.place, literal(self.scalar, x), index(i), index(j));
-                        out.extend(quote!(set(&mut #place, #i, #j, #x);));
-                    }
-                }
+            let columns = (0..o.mat.cols).map(|j| self.constant_column(o, j, false));
+            let columns: TokenStream = columns.collect();
+            if !columns.is_empty() {
+                out.extend(doc(&format!("{}: the constant entries", o.label)));
+                out.extend(columns);
             }
         }
         out
+    }
+
+    /// `set(&mut place, i, j, c);` for the constant entries of column `j` of `o`, in row
+    /// order: the non-zero ones, after the zeros when `zeros` asks for those too.
+    fn constant_column(&self, o: &Output<'_>, j: usize, zeros: bool) -> TokenStream {
+        let constant = |i| self.g.value(o.mat.at(i, j)).map(|x| (i, x));
+        let zero = (0..o.mat.rows)
+            .filter_map(constant)
+            .filter(|(_, x)| *x == 0.0);
+        let other = (0..o.mat.rows)
+            .filter_map(constant)
+            .filter(|(_, x)| *x != 0.0);
+        let entries = zero.filter(|_| zeros).chain(other);
+        let place = &o.place;
+        entries
+            .map(|(i, x)| {
+                let (x, i, j) = (literal(self.scalar, x), index(i), index(j));
+                quote!(set(&mut #place, #i, #j, #x);)
+            })
+            .collect()
     }
 
     /// The lowered program of `outputs` (FMA contraction on).
@@ -141,8 +170,13 @@ impl Emitter<'_> {
     }
 
     /// The statements computing the entries of `outputs` that depend on runtime parameters,
-    /// written into their places.
-    pub fn statements(&self, outputs: &[Output<'_>], program: &Program) -> TokenStream {
+    /// written into their places, and, with [`Entries::Every`], the constant entries too.
+    pub fn statements(
+        &self,
+        outputs: &[Output<'_>],
+        program: &Program,
+        entries: Entries,
+    ) -> TokenStream {
         let schedule = Schedule::new(program);
         let printer = Printer {
             g: &program.g,
@@ -151,6 +185,27 @@ impl Emitter<'_> {
             temps: &schedule.temps,
         };
         let mut out = TokenStream::new();
+        // With `Entries::Every`, `pending[k][j]` says that the constant entries of column j
+        // of output k are still to be written, just before the column's first computed entry.
+        let mut pending: Vec<Vec<bool>> = outputs.iter().map(|o| vec![false; o.mat.cols]).collect();
+        if entries == Entries::Every {
+            for step in &schedule.steps {
+                if let Step::Store { output, col, .. } = *step {
+                    pending[output][col] = true;
+                }
+            }
+            // The columns without computed entries, first.
+            for (o, pending) in outputs.iter().zip(&pending) {
+                let constant: TokenStream = (0..o.mat.cols)
+                    .filter(|j| !pending[*j])
+                    .map(|j| self.constant_column(o, j, true))
+                    .collect();
+                if !constant.is_empty() {
+                    out.extend(doc(&format!("{}: the columns of constants", o.label)));
+                    out.extend(constant);
+                }
+            }
+        }
         for step in &schedule.steps {
             match *step {
                 // One output: the method's doc names it.
@@ -166,6 +221,9 @@ impl Emitter<'_> {
                     col,
                     id,
                 } => {
+                    if std::mem::replace(&mut pending[output][col], false) {
+                        out.extend(self.constant_column(&outputs[output], col, true));
+                    }
                     let (o, e) = (&outputs[output], printer.expr(id));
                     let place = &o.place;
                     if o.scalar {
@@ -222,7 +280,7 @@ impl Emitter<'_> {
                 values.push(place.clone());
             }
         }
-        out.extend(self.statements(outputs, &program));
+        out.extend(self.statements(outputs, &program, Entries::Computed));
         (out, values)
     }
 }

@@ -17,7 +17,7 @@ use crate::graph::{Graph, Node, OpCount};
 use crate::sym::Mat;
 use crate::tm::Model;
 
-use body::{Emitter, Output};
+use body::{Emitter, Entries, Output};
 
 /// What the emitter needs.
 pub struct Input<'a> {
@@ -99,6 +99,8 @@ struct PlantUpdate<'m> {
     places: Vec<Output<'m>>,
     /// The statements writing the entries that depend on runtime parameters.
     statements: TokenStream,
+    /// The statements writing every entry (`state_space_to()`).
+    every: TokenStream,
     /// What they run, and how many multiply-adds are fused.
     cost: (OpCount, usize),
 }
@@ -107,10 +109,12 @@ impl<'m> PlantUpdate<'m> {
     fn new(e: &Emitter<'_>, m: &'m Model) -> PlantUpdate<'m> {
         let places = plant_places(m);
         let program = e.program(&places);
-        let statements = e.statements(&places, &program);
+        let statements = e.statements(&places, &program, Entries::Computed);
+        let every = e.statements(&places, &program, Entries::Every);
         PlantUpdate {
             places,
             statements,
+            every,
             cost: program.cost(),
         }
     }
@@ -170,6 +174,7 @@ pub fn emit(x: &Input<'_>) -> TokenStream {
     methods.push(sensor_output(&e, x.model, dims, &t));
     methods.push(uncertainty(&e, x.model, dims, &t));
     let update = update_state_space(&plant, &origin, &constness, dims, &t);
+    let to = state_space_to(&plant, &origin, &constness, dims, &t);
     let inherent = methods.iter().map(|m| {
         let (name, ret, body) = (format_ident!("{}", m.name), &m.ret, &m.body);
         let doc = docs(&[m.doc.clone(), vec![String::new(), origin.clone()]].concat());
@@ -204,6 +209,7 @@ pub fn emit(x: &Input<'_>) -> TokenStream {
             impl #ident {
                 #sizes
                 #(#inherent)*
+                #to
                 #update
                 #as_constants
             }
@@ -299,6 +305,43 @@ fn state_space(
         doc,
         ret,
         body,
+    }
+}
+
+/// `state_space_to()`: every entry of eq. (76), written into the caller's plant.
+fn state_space_to(
+    plant: &PlantUpdate<'_>,
+    origin: &str,
+    constness: &TokenStream,
+    dims: Dims,
+    t: &syn::Ident,
+) -> TokenStream {
+    let [nu, ny, ..] = dims.trait_params().map(usize_lit);
+    let (body, what) = if plant.statements.is_empty() {
+        (
+            quote!(*ss = Self::state_space(self);),
+            ["Copies the plant of eq. (76), a constant of this spec, into `ss`."].as_slice(),
+        )
+    } else {
+        (
+            plant.every.clone(),
+            [
+                "Writes the plant of eq. (76) into `ss`, every entry, whatever `ss` held: the",
+                "values of `state_space()`, built in the caller's storage (a `static`, a field of",
+                "a controller), so there is no returned plant to copy and no zero fill first: one",
+                "store per entry.",
+            ]
+            .as_slice(),
+        )
+    };
+    let mut lines: Vec<String> = what.iter().map(ToString::to_string).collect();
+    lines.extend([String::new(), origin.to_string()]);
+    let doc = docs(&lines);
+    quote! {
+        #doc
+        pub #constness fn state_space_to(&self, ss: &mut ::glimit::__private::StateSpace<#t, #nu, #ny>) {
+            #body
+        }
     }
 }
 
