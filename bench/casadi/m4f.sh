@@ -37,19 +37,9 @@ if ! command -v arm-none-eabi-gcc >/dev/null ||
     ! echo '#include <math.h>' | arm-none-eabi-gcc -E -x c - >/dev/null 2>&1; then
     missing+=(gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi)
 fi
-if [ "${#missing[@]}" -gt 0 ]; then
-    if [ "$install" -eq 0 ]; then
-        echo "m4f.sh: ${missing[*]} not installed and --no-install was given:" \
-            "install Debian's ${missing[*]} (or your system's) and run again" >&2
-        exit 3
-    fi
-    sudo=""
-    [ "$(id -u)" -ne 0 ] && sudo="sudo"
-    echo "m4f.sh: missing ${missing[*]}: installing Debian's with" \
-        "${sudo:+sudo }apt-get (run with --no-install to refuse)" >&2
-    $sudo apt-get update -qq >/dev/null
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
-fi
+# shellcheck source=../../examples/cortex-m4f/install.sh
+. "$root/examples/cortex-m4f/install.sh"
+install_missing m4f.sh "$install" "${missing[@]}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 python3 -m venv "$work/venv"
@@ -87,20 +77,25 @@ size_of() {
     echo $((16#$hex))
 }
 gen="glimit_firmware_compute::_::<impl glimit_firmware_compute::W1f32>"
+to_i=$(count state_space_to)
 ss_i=$(count state_space)
 up_i=$(count update_state_space)
 ca_i=$(count casadi_w1)
-cp_i=$(count plant_copy)
+# state_space_to() is inlined into the firmware's measured function: its size is that one's.
+to_t=$(size_of "glimit_firmware::single::state_space_to")
 ss_t=$(size_of "$gen::state_space")
 up_t=$(size_of "$gen::update_state_space")
 ca_t=$(size_of w1)
 echo
 echo "W1 plant, f32, Cortex-M4F (qemu mps2-an386 -icount shift=0; 100 calls less 100 empty calls)"
-awk -v ss_i="$ss_i" -v up_i="$up_i" -v ca_i="$ca_i" -v ss_t="$ss_t" -v up_t="$up_t" -v ca_t="$ca_t" 'BEGIN {
-    printf "| %-44s | %12s | %11s | %-16s | %-10s |\n", "function", "instructions", ".text bytes", "instr. / CasADi", ".text / CasADi"
+awk -v to_i="$to_i" -v ss_i="$ss_i" -v up_i="$up_i" -v ca_i="$ca_i" \
+    -v to_t="$to_t" -v ss_t="$ss_t" -v up_t="$up_t" -v ca_t="$ca_t" 'BEGIN {
+    f = "| %-50s | %12.1f | %11d | %-16.3f | %-14.3f |\n"
+    printf "| %-50s | %12s | %11s | %-16s | %-14s |\n", "function", "instructions", ".text bytes", "instr. / CasADi", ".text / CasADi"
     printf "|%s|%s|%s|%s|%s|\n", "---", "---:", "---:", "---:", "---:"
-    printf "| %-44s | %12.1f | %11d | %-16.3f | %-10.3f |\n", "glimit state_space() (fresh)", ss_i, ss_t, ss_i / ca_i, ss_t / ca_t
-    printf "| %-44s | %12.1f | %11d | %-16.3f | %-10.3f |\n", "glimit update_state_space() (in place)", up_i, up_t, up_i / ca_i, up_t / ca_t
-    printf "| %-44s | %12.1f | %11d | %-16.3f | %-10.3f |\n", "CasADi w1 (fresh: all 576 entries)", ca_i, ca_t, 1, 1
+    printf f, "glimit state_space_to() (fresh: all 576 entries)", to_i, to_t, to_i / ca_i, to_t / ca_t
+    printf f, "glimit state_space() (fresh, returned)", ss_i, ss_t, ss_i / ca_i, ss_t / ca_t
+    printf f, "glimit update_state_space() (in place)", up_i, up_t, up_i / ca_i, up_t / ca_t
+    printf f, "CasADi w1 (fresh: all 576 entries)", ca_i, ca_t, 1, 1
 }'
-echo "(one 2304-byte plant copy, *dst = *src: $cp_i instructions; goal: glimit <= 0.75x CasADi)"
+echo "(goal: glimit <= 0.75x CasADi's instructions)"

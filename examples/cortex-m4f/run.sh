@@ -28,19 +28,11 @@ for arg in "$@"; do
 done
 cd "$(dirname "$0")"
 rustup target add thumbv7em-none-eabihf >/dev/null
-if ! command -v qemu-system-arm >/dev/null; then
-    if [ "$install" -eq 0 ]; then
-        echo "run.sh: qemu-system-arm is not installed and --no-install was given:" \
-            "install Debian's qemu-system-arm (or your system's) and run again" >&2
-        exit 3
-    fi
-    sudo=""
-    [ "$(id -u)" -ne 0 ] && sudo="sudo"
-    echo "run.sh: qemu-system-arm is missing: installing Debian's qemu-system-arm with" \
-        "${sudo:+sudo }apt-get (run with --no-install to refuse)" >&2
-    $sudo apt-get update -qq >/dev/null
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq qemu-system-arm >/dev/null
-fi
+# shellcheck source=install.sh
+. ./install.sh
+missing=()
+command -v qemu-system-arm >/dev/null || missing+=(qemu-system-arm)
+install_missing run.sh "$install" "${missing[@]}"
 cargo build -p glimit-firmware --target thumbv7em-none-eabihf --release
 elf=target/thumbv7em-none-eabihf/release/glimit-firmware
 out=target/qemu-output.txt
@@ -55,14 +47,14 @@ cargo run -q -p glimit-firmware-host --release --target "$host" -- "$out"
 # Code size (.text) of the generated evaluation functions the firmware links, then of each
 # measured function with everything it calls (text-size.py, from llvm-objdump's disassembly;
 # skipped without llvm-objdump).
-nm --size-sort -S -C "$elf" | grep -E "W1(f32)?>::(update_state_space|state_space|sensor_output)$" |
+nm --size-sort -S -C "$elf" | grep -E "W1(f32)?>::(update_state_space|state_space|state_space_to|sensor_output)$" |
     while read -r _ size _ name; do
         printf 'code size %6d bytes  %s\n' "$((16#$size))" "$name"
     done
 if command -v llvm-objdump >/dev/null && command -v python3 >/dev/null; then
     fns=()
-    for f in step control set_mass discretize update_state_space state_space sensor_output; do
-        fns+=("glimit_firmware::${f}_f64" "glimit_firmware::${f}_f32")
+    for f in step control set_mass discretize update state_space_to state_space sensor_output; do
+        fns+=("glimit_firmware::double::$f" "glimit_firmware::single::$f")
     done
     ./text-size.py "$elf" "${fns[@]}"
 else

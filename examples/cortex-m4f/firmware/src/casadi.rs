@@ -9,8 +9,7 @@ use core::hint::black_box;
 
 use cortex_m::peripheral::SYST;
 use cortex_m_semihosting::hprintln;
-use glimit::StateSpace;
-use glimit_firmware_compute::{NU, NX, W1f32};
+use glimit_firmware_compute::W1f32;
 
 use super::{fail, paint, report, ticks, used};
 
@@ -37,18 +36,6 @@ extern "C" fn nop_w1(
 ) -> i32 {
     black_box((arg, res));
     0
-}
-
-/// One copy of the f32 plant (2 304 bytes): what `state_space()` spends beyond its arithmetic
-/// (it returns the plant by value; the caller's `*ss = ...` is measured the same way).
-#[inline(never)]
-fn copy_plant(src: &StateSpace<f32, NU, NX>, dst: &mut StateSpace<f32, NU, NX>) {
-    *dst = *src;
-}
-
-#[inline(never)]
-fn nop_copy(src: &StateSpace<f32, NU, NX>, dst: &mut StateSpace<f32, NU, NX>) {
-    black_box((src, dst));
 }
 
 /// CasADi's evaluation: checked, counted, its stack measured.
@@ -145,18 +132,4 @@ pub fn count(syst: &mut SYST, per_tick: u32) {
     call();
     hprintln!("stack f32 casadi_w1 {} bytes", used(sp));
     black_box(&out);
-    // The cost of one plant copy, for comparison.
-    let src = ss;
-    let mut dst = ss;
-    let nop = ticks(syst, || {
-        for _ in 0..n {
-            nop_copy(black_box(&src), black_box(&mut dst));
-        }
-    });
-    let measured = ticks(syst, || {
-        for _ in 0..n {
-            copy_plant(black_box(&src), black_box(&mut dst));
-        }
-    });
-    report("f32 plant_copy", per_tick, n, measured, nop);
 }

@@ -56,91 +56,235 @@ fn used(sp: usize) -> usize {
     sp - addr
 }
 
-// The measured functions, one symbol each (their `.text` is what `nm` reports), and the
-// empty functions of the same signatures whose cost is subtracted.
-
 macro_rules! measured {
-    ($t:ty, $model:ty, $step:ident, $control:ident, $set_mass:ident, $discretize:ident, $update:ident,
-     $state_space:ident, $sensor_output:ident, $nop_loop:ident, $nop_control:ident,
-     $nop_model:ident) => {
-        /// One control step.
-        #[inline(never)]
-        fn $step(l: &mut Loop<$t>, w: &SVector<$t, NW>) {
-            l.step(w);
-        }
-        /// The controller alone: what a real target runs each sample.
-        #[inline(never)]
-        fn $control(l: &mut Loop<$t>, y: &SVector<$t, NS>, u: &mut SVector<$t, NU>) {
-            *u = l.control(y);
-        }
-        /// A payload mass change: update_state_space, sensor_output, the ZOH.
-        #[inline(never)]
-        fn $set_mass(l: &mut Loop<$t>, mass: $t) -> bool {
-            l.set_mass(mass)
-        }
-        /// The ZOH of the plant with its actuators.
-        #[inline(never)]
-        fn $discretize(l: &mut Loop<$t>) -> bool {
-            l.discretize()
-        }
-        /// The generated `update_state_space()`.
-        #[inline(never)]
-        fn $update(m: &$model, ss: &mut StateSpace<$t, NU, NX>) {
-            m.update_state_space(ss);
-        }
-        /// The generated `state_space()`.
-        #[inline(never)]
-        fn $state_space(m: &$model, ss: &mut StateSpace<$t, NU, NX>) {
-            *ss = m.state_space();
-        }
-        /// The generated `sensor_output()`.
-        #[inline(never)]
-        fn $sensor_output(m: &$model, s: &mut SensorOutput<$t, NU, 12>) {
-            *s = m.sensor_output();
-        }
-        #[inline(never)]
-        fn $nop_loop(l: &mut Loop<$t>, w: &SVector<$t, NW>) {
-            black_box((l, w));
-        }
-        #[inline(never)]
-        fn $nop_control(l: &mut Loop<$t>, y: &SVector<$t, NS>, u: &mut SVector<$t, NU>) {
-            black_box((l, y, u));
-        }
-        #[inline(never)]
-        fn $nop_model(m: &$model, ss: &mut StateSpace<$t, NU, NX>) {
-            black_box((m, ss));
+    ($module:ident, $t:ty, $model:ty, $kind:literal) => {
+        /// The measured functions in one scalar type, one symbol each
+        /// (`glimit_firmware::double::step`; their `.text` is what `nm` reports), the empty
+        /// functions of the same signatures whose cost is subtracted, and the counting.
+        mod $module {
+            use super::*;
+            /// One control step.
+            #[inline(never)]
+            pub fn step(l: &mut Loop<$t>, w: &SVector<$t, NW>) {
+                l.step(w);
+            }
+            /// The controller alone: what a real target runs each sample.
+            #[inline(never)]
+            pub fn control(l: &mut Loop<$t>, y: &SVector<$t, NS>, u: &mut SVector<$t, NU>) {
+                *u = l.control(y);
+            }
+            /// A payload mass change: update_state_space, sensor_output, the ZOH.
+            #[inline(never)]
+            pub fn set_mass(l: &mut Loop<$t>, mass: $t) -> bool {
+                l.set_mass(mass)
+            }
+            /// The ZOH of the plant with its actuators.
+            #[inline(never)]
+            pub fn discretize(l: &mut Loop<$t>) -> bool {
+                l.discretize()
+            }
+            /// The generated `update_state_space()`.
+            #[inline(never)]
+            pub fn update(m: &$model, ss: &mut StateSpace<$t, NU, NX>) {
+                m.update_state_space(ss);
+            }
+            /// The generated `state_space()`, returned as `let ss = m.state_space()`
+            /// receives it: built in the caller's slot (`*ss = m.state_space()` over a live
+            /// plant would add a copy of it, 1905 instructions in f32).
+            #[inline(never)]
+            pub fn state_space(m: &$model) -> StateSpace<$t, NU, NX> {
+                m.state_space()
+            }
+            /// The generated `state_space_to()`: every entry, into the caller's plant.
+            #[inline(never)]
+            pub fn state_space_to(m: &$model, ss: &mut StateSpace<$t, NU, NX>) {
+                m.state_space_to(ss);
+            }
+            /// The generated `sensor_output()`, returned as `state_space()` is.
+            #[inline(never)]
+            pub fn sensor_output(m: &$model) -> SensorOutput<$t, NU, 12> {
+                m.sensor_output()
+            }
+            #[inline(never)]
+            pub fn nop_loop(l: &mut Loop<$t>, w: &SVector<$t, NW>) {
+                black_box((l, w));
+            }
+            #[inline(never)]
+            pub fn nop_control(l: &mut Loop<$t>, y: &SVector<$t, NS>, u: &mut SVector<$t, NU>) {
+                black_box((l, y, u));
+            }
+            #[inline(never)]
+            pub fn nop_model(m: &$model, ss: &mut StateSpace<$t, NU, NX>) {
+                black_box((m, ss));
+            }
+
+            /// Counts each measured function on the scenario's values, and measures stacks.
+            pub fn count(syst: &mut SYST, per_tick: u32) {
+                let fresh = || match Loop::<$t>::new(<$t as Scalar>::model()) {
+                    Some(l) => l,
+                    None => fail(),
+                };
+                // The control step, over the scenario's first steps (the trajectory's own values:
+                // soft-float f64 costs depend on the operands).
+                let n = glimit_firmware_compute::MASS_CHANGE_AT as u32;
+                let mut l = fresh();
+                let measured = ticks(syst, || {
+                    for k in 0..n as usize {
+                        let w = base::<$t>(k);
+                        step(black_box(&mut l), black_box(&w));
+                    }
+                });
+                let mut l = fresh();
+                let nop = ticks(syst, || {
+                    for k in 0..n as usize {
+                        let w = base::<$t>(k);
+                        nop_loop(black_box(&mut l), black_box(&w));
+                    }
+                });
+                report(concat!($kind, " control_step"), per_tick, n, measured, nop);
+                // The controller alone, on the sensor readings of the same steps.
+                let mut l = fresh();
+                let mut ys = [SVector::<$t, NS>::zeros(); glimit_firmware_compute::MASS_CHANGE_AT];
+                for (k, y) in ys.iter_mut().enumerate() {
+                    *y = l.sense(&base::<$t>(k));
+                    l.step(&base::<$t>(k));
+                }
+                let mut u = SVector::<$t, NU>::zeros();
+                let mut l = fresh();
+                let measured = ticks(syst, || {
+                    for y in &ys {
+                        control(black_box(&mut l), black_box(y), black_box(&mut u));
+                    }
+                });
+                let mut l = fresh();
+                let nop = ticks(syst, || {
+                    for y in &ys {
+                        nop_control(black_box(&mut l), black_box(y), black_box(&mut u));
+                    }
+                });
+                report(concat!($kind, " controller"), per_tick, n, measured, nop);
+                // The generated functions, on the reference model, each writing into storage
+                // its caller owns: the in-place update and `state_space_to()` into a plant,
+                // `state_space()` and `sensor_output()` into the binding they initialize. The
+                // empty function takes two pointers as each of them does (`self` and the
+                // plant, or the return slot).
+                let m = <$t as Scalar>::model();
+                let mut ss = m.state_space();
+                let n = 100;
+                let nop = ticks(syst, || {
+                    for _ in 0..n {
+                        nop_model(black_box(&m), black_box(&mut ss));
+                    }
+                });
+                let measured = ticks(syst, || {
+                    for _ in 0..n {
+                        update(black_box(&m), black_box(&mut ss));
+                    }
+                });
+                report(
+                    concat!($kind, " update_state_space"),
+                    per_tick,
+                    n,
+                    measured,
+                    nop,
+                );
+                let measured = ticks(syst, || {
+                    for _ in 0..n {
+                        state_space_to(black_box(&m), black_box(&mut ss));
+                    }
+                });
+                report(
+                    concat!($kind, " state_space_to"),
+                    per_tick,
+                    n,
+                    measured,
+                    nop,
+                );
+                let measured = ticks(syst, || {
+                    for _ in 0..n {
+                        let fresh = state_space(black_box(&m));
+                        black_box(&fresh);
+                    }
+                });
+                report(concat!($kind, " state_space"), per_tick, n, measured, nop);
+                let measured = ticks(syst, || {
+                    for _ in 0..n {
+                        let sensors = sensor_output(black_box(&m));
+                        black_box(&sensors);
+                    }
+                });
+                report(concat!($kind, " sensor_output"), per_tick, n, measured, nop);
+                // The three plants agree to the bit: `state_space_to()` over a plant of NaN,
+                // the update over one evaluated for other parameters, and `state_space()`.
+                let plant = m.state_space();
+                let mut to = plant;
+                to.a.fill(<$t as Scalar>::of(f64::NAN));
+                to.c.fill(<$t as Scalar>::of(f64::NAN));
+                state_space_to(&m, &mut to);
+                let mut other = m;
+                <$t as Scalar>::set_mass(
+                    &mut other,
+                    <$t as Scalar>::of(glimit_firmware_compute::MASS_AFTER),
+                );
+                let mut updated = other.state_space();
+                update(&m, &mut updated);
+                if to != plant || updated != plant {
+                    hprintln!(
+                        "{}: state_space_to, update_state_space and state_space disagree",
+                        $kind
+                    );
+                    fail();
+                }
+                // The re-discretization and the whole mass change.
+                let n = 4;
+                let mut l = fresh();
+                let nop = ticks(syst, || {
+                    for _ in 0..n {
+                        nop_loop(black_box(&mut l), black_box(&base::<$t>(0)));
+                    }
+                });
+                let measured = ticks(syst, || {
+                    for _ in 0..n {
+                        black_box(discretize(black_box(&mut l)));
+                    }
+                });
+                report(concat!($kind, " zoh_plant"), per_tick, n, measured, nop);
+                let mass = <$t as Scalar>::of(glimit_firmware_compute::MASS_AFTER);
+                let measured = ticks(syst, || {
+                    for _ in 0..n {
+                        black_box(set_mass(black_box(&mut l), mass));
+                    }
+                });
+                report(concat!($kind, " mass_change"), per_tick, n, measured, nop);
+                // Stacks.
+                let mut l = fresh();
+                let w = base::<$t>(100);
+                let sp = paint();
+                step(black_box(&mut l), black_box(&w));
+                hprintln!("stack {} control_step {} bytes", $kind, used(sp));
+                let y = l.sense(&w);
+                let sp = paint();
+                control(black_box(&mut l), black_box(&y), black_box(&mut u));
+                hprintln!("stack {} controller {} bytes", $kind, used(sp));
+                let sp = paint();
+                black_box(set_mass(black_box(&mut l), mass));
+                hprintln!("stack {} mass_change {} bytes", $kind, used(sp));
+                let sp = paint();
+                update(black_box(&m), black_box(&mut ss));
+                hprintln!("stack {} update_state_space {} bytes", $kind, used(sp));
+                let sp = paint();
+                state_space_to(black_box(&m), black_box(&mut ss));
+                hprintln!("stack {} state_space_to {} bytes", $kind, used(sp));
+                let sp = paint();
+                black_box(&state_space(black_box(&m)));
+                hprintln!("stack {} state_space {} bytes", $kind, used(sp));
+            }
         }
     };
 }
 
-measured!(
-    f64,
-    W1,
-    step_f64,
-    control_f64,
-    set_mass_f64,
-    discretize_f64,
-    update_state_space_f64,
-    state_space_f64,
-    sensor_output_f64,
-    nop_loop_f64,
-    nop_control_f64,
-    nop_model_f64
-);
-measured!(
-    f32,
-    W1f32,
-    step_f32,
-    control_f32,
-    set_mass_f32,
-    discretize_f32,
-    update_state_space_f32,
-    state_space_f32,
-    sensor_output_f32,
-    nop_loop_f32,
-    nop_control_f32,
-    nop_model_f32
-);
+measured!(double, f64, W1, "f64");
+measured!(single, f32, W1f32, "f32");
 
 /// SysTick counts down from this, on the processor clock.
 const RELOAD: u32 = 0x00FF_FFFF;
@@ -232,132 +376,6 @@ impl core::fmt::Display for Line {
     }
 }
 
-macro_rules! count_all {
-    ($syst:expr, $per_tick:expr, $t:ty, $kind:literal, $step:ident, $control:ident,
-     $set_mass:ident, $discretize:ident, $update:ident, $state_space:ident,
-     $sensor_output:ident, $nop_loop:ident, $nop_control:ident, $nop_model:ident) => {{
-        let syst = &mut *$syst;
-        let per_tick = $per_tick;
-        let fresh = || match Loop::<$t>::new(<$t as Scalar>::model()) {
-            Some(l) => l,
-            None => fail(),
-        };
-        // The control step, over the scenario's first steps (the trajectory's own values:
-        // soft-float f64 costs depend on the operands).
-        let n = glimit_firmware_compute::MASS_CHANGE_AT as u32;
-        let mut l = fresh();
-        let measured = ticks(syst, || {
-            for k in 0..n as usize {
-                let w = base::<$t>(k);
-                $step(black_box(&mut l), black_box(&w));
-            }
-        });
-        let mut l = fresh();
-        let nop = ticks(syst, || {
-            for k in 0..n as usize {
-                let w = base::<$t>(k);
-                $nop_loop(black_box(&mut l), black_box(&w));
-            }
-        });
-        report(concat!($kind, " control_step"), per_tick, n, measured, nop);
-        // The controller alone, on the sensor readings of the same steps.
-        let mut l = fresh();
-        let mut ys = [SVector::<$t, NS>::zeros(); glimit_firmware_compute::MASS_CHANGE_AT];
-        for (k, y) in ys.iter_mut().enumerate() {
-            *y = l.sense(&base::<$t>(k));
-            l.step(&base::<$t>(k));
-        }
-        let mut u = SVector::<$t, NU>::zeros();
-        let mut l = fresh();
-        let measured = ticks(syst, || {
-            for y in &ys {
-                $control(black_box(&mut l), black_box(y), black_box(&mut u));
-            }
-        });
-        let mut l = fresh();
-        let nop = ticks(syst, || {
-            for y in &ys {
-                $nop_control(black_box(&mut l), black_box(y), black_box(&mut u));
-            }
-        });
-        report(concat!($kind, " controller"), per_tick, n, measured, nop);
-        // The generated functions, on the reference model.
-        let m = <$t as Scalar>::model();
-        let mut ss = m.state_space();
-        let mut sensors = m.sensor_output();
-        let n = 100;
-        let nop = ticks(syst, || {
-            for _ in 0..n {
-                $nop_model(black_box(&m), black_box(&mut ss));
-            }
-        });
-        let measured = ticks(syst, || {
-            for _ in 0..n {
-                $update(black_box(&m), black_box(&mut ss));
-            }
-        });
-        report(
-            concat!($kind, " update_state_space"),
-            per_tick,
-            n,
-            measured,
-            nop,
-        );
-        let measured = ticks(syst, || {
-            for _ in 0..n {
-                $state_space(black_box(&m), black_box(&mut ss));
-            }
-        });
-        report(concat!($kind, " state_space"), per_tick, n, measured, nop);
-        let measured = ticks(syst, || {
-            for _ in 0..n {
-                $sensor_output(black_box(&m), black_box(&mut sensors));
-            }
-        });
-        report(concat!($kind, " sensor_output"), per_tick, n, measured, nop);
-        // The re-discretization and the whole mass change.
-        let n = 4;
-        let mut l = fresh();
-        let nop = ticks(syst, || {
-            for _ in 0..n {
-                $nop_loop(black_box(&mut l), black_box(&base::<$t>(0)));
-            }
-        });
-        let measured = ticks(syst, || {
-            for _ in 0..n {
-                black_box($discretize(black_box(&mut l)));
-            }
-        });
-        report(concat!($kind, " zoh_plant"), per_tick, n, measured, nop);
-        let mass = <$t as Scalar>::of(glimit_firmware_compute::MASS_AFTER);
-        let measured = ticks(syst, || {
-            for _ in 0..n {
-                black_box($set_mass(black_box(&mut l), mass));
-            }
-        });
-        report(concat!($kind, " mass_change"), per_tick, n, measured, nop);
-        // Stacks.
-        let mut l = fresh();
-        let w = base::<$t>(100);
-        let sp = paint();
-        $step(black_box(&mut l), black_box(&w));
-        hprintln!("stack {} control_step {} bytes", $kind, used(sp));
-        let y = l.sense(&w);
-        let sp = paint();
-        $control(black_box(&mut l), black_box(&y), black_box(&mut u));
-        hprintln!("stack {} controller {} bytes", $kind, used(sp));
-        let sp = paint();
-        black_box($set_mass(black_box(&mut l), mass));
-        hprintln!("stack {} mass_change {} bytes", $kind, used(sp));
-        let sp = paint();
-        $update(black_box(&m), black_box(&mut ss));
-        hprintln!("stack {} update_state_space {} bytes", $kind, used(sp));
-        let sp = paint();
-        $state_space(black_box(&m), black_box(&mut ss));
-        hprintln!("stack {} state_space {} bytes", $kind, used(sp));
-    }};
-}
-
 #[entry]
 fn main() -> ! {
     print_run::<f64>("f64");
@@ -396,38 +414,8 @@ fn main() -> ! {
         per_tick,
         per_tick * dt
     );
-    count_all!(
-        syst,
-        per_tick,
-        f64,
-        "f64",
-        step_f64,
-        control_f64,
-        set_mass_f64,
-        discretize_f64,
-        update_state_space_f64,
-        state_space_f64,
-        sensor_output_f64,
-        nop_loop_f64,
-        nop_control_f64,
-        nop_model_f64
-    );
-    count_all!(
-        syst,
-        per_tick,
-        f32,
-        "f32",
-        step_f32,
-        control_f32,
-        set_mass_f32,
-        discretize_f32,
-        update_state_space_f32,
-        state_space_f32,
-        sensor_output_f32,
-        nop_loop_f32,
-        nop_control_f32,
-        nop_model_f32
-    );
+    double::count(syst, per_tick);
+    single::count(syst, per_tick);
     #[cfg(feature = "casadi")]
     casadi::count(syst, per_tick);
     hprintln!("done");
