@@ -6,8 +6,8 @@ use std::fmt::Write as _;
 use glimit::analysis::control::{ClosedLoop, Controller, Gains, Loops};
 use glimit::analysis::freq::{SiteResponse, db, goal, refine_peak};
 use glimit::analysis::robust::assess::worst_excess;
-use glimit::analysis::robust::{Assessment, DesignError, Ranges, Verdict, design};
-use glimit::spec::Spec;
+use glimit::analysis::robust::{Assessment, DesignError, Ranges, Verdict};
+use glimit::spec::{GainSource, Spec};
 use glimit::{Config, Matrices};
 
 /// Where the controller's gains come from.
@@ -32,39 +32,16 @@ pub struct Chosen {
     pub source: Source,
 }
 
-/// The `[control]` keys a spec gives.
-fn given(spec: &Spec) -> Vec<&'static str> {
-    let Some(c) = spec.control else {
-        return Vec::new();
-    };
-    [
-        ("position_hz", c.position_hz.is_some()),
-        ("acceleration_hz", c.acceleration_hz.is_some()),
-        ("leak_hz", c.leak_hz.is_some()),
-        ("cancellation", c.cancellation.is_some()),
-    ]
-    .into_iter()
-    .filter_map(|(k, g)| g.then_some(k))
-    .collect()
-}
-
-/// The controller of a spec: `[control]` when it gives every gain, otherwise the design over
-/// the declared set with any `[control]` values overriding it.
+/// The controller of a spec ([`Spec::controller`]): `[control]` when it gives every gain,
+/// otherwise the design over the declared set with any `[control]` values overriding it.
 pub fn controller(spec: &Spec, config: &Config, ranges: &Ranges) -> Result<Chosen, DesignError> {
-    let keys = given(spec);
-    if keys.len() == 4 {
-        return Ok(Chosen {
-            gains: Gains::from_spec(spec, Gains::default()),
-            source: Source::Spec,
-        });
-    }
-    let d = design(config, ranges)?;
+    let c = spec.controller(config, ranges)?;
     Ok(Chosen {
-        gains: Gains::from_spec(spec, d.gains),
-        source: if keys.is_empty() {
-            Source::Designed
-        } else {
-            Source::Overridden(keys)
+        gains: c.gains,
+        source: match c.source {
+            GainSource::Designed => Source::Designed,
+            GainSource::Spec => Source::Spec,
+            GainSource::Overridden(keys) => Source::Overridden(keys),
         },
     })
 }

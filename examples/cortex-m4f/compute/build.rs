@@ -1,7 +1,7 @@
 //! Writes `OUT_DIR/controller.rs`: the controller `glimit report specs/glimit.toml` designs
-//! (the same choice as the CLI's `robust::controller`: `[control]` when it gives every gain,
-//! otherwise the robust design over the spec's `[robustness]` ranges with any `[control]`
-//! values overriding it), discretized as the library's sampled-data loop does
+//! (`Spec::controller`, the CLI's choice: `[control]` when it gives every gain, otherwise the
+//! robust design over the spec's `[robustness]` ranges with any `[control]` values
+//! overriding it), discretized as the library's sampled-data loop does
 //! (`glimit::analysis::sampled::tustin` at `Sampling::for_gains`: 2 kHz, Tustin prewarped at
 //! the acceleration loop's bandwidth), as `const` arrays in f64 and f32.
 //!
@@ -14,10 +14,10 @@ use std::{env, fs};
 
 use glimit::analysis::control::{Controller, Gains, Loops};
 use glimit::analysis::noise::Plant;
-use glimit::analysis::robust::{Ranges, design};
+use glimit::analysis::robust::Ranges;
 use glimit::analysis::sampled::{DiscreteLoop, Sampling, tustin};
 use glimit::nalgebra::{DMatrix, DVector};
-use glimit::spec::Spec;
+use glimit::spec::{GainSource, Spec};
 use glimit::{Matrices, Reference};
 
 #[path = "src/scenario.rs"]
@@ -66,21 +66,16 @@ fn main() {
     let reference = Reference::new(config.clone()).expect("the reference spec's model");
     let nominal = Matrices::from_reference(&reference);
     let ranges = Ranges::from_spec(&spec);
-    let given = spec.control.map_or(0, |c| {
-        [c.position_hz, c.acceleration_hz, c.leak_hz, c.cancellation]
-            .iter()
-            .filter(|g| g.is_some())
-            .count()
-    });
-    let (gains, source) = if given == 4 {
-        (Gains::from_spec(&spec, Gains::default()), "from [control]")
-    } else {
-        let d = design(&config, &ranges).expect("the robust design of the reference spec");
-        (
-            Gains::from_spec(&spec, d.gains),
-            "designed by glimit, robust over the set",
-        )
-    };
+    let chosen = spec
+        .controller(&config, &ranges)
+        .expect("the controller of the reference spec");
+    let (gains, source) = (
+        chosen.gains,
+        match chosen.source {
+            GainSource::Spec => "from [control]",
+            _ => "designed by glimit, robust over the set",
+        },
+    );
     let k = Controller::design(&nominal, &gains, Loops::BOTH).expect("the controller");
     let sampling = Sampling::for_gains(&gains);
     sampling.validate().expect("the default sampling");

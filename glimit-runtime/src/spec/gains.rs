@@ -1,5 +1,5 @@
 //! What the analysis takes from a spec: the controller's [`Gains`] from the `[control]`
-//! table, the robustness [`Ranges`] from `[robustness]`, the sampled loop's `Sampling` from
+//! table (and the choice between them and the robust design, [`Spec::controller`]), the robustness [`Ranges`] from `[robustness]`, the sampled loop's `Sampling` from
 //! `[control]`'s sampling keys, and the `NoiseModel` and `Requirement` from `[noise]`. The
 //! conversions live with the reader, so that the analysis does not depend on the spec format
 //! (`analysis::control`, `analysis::robust`, `analysis::noise` and `analysis::sampled` know
@@ -10,7 +10,12 @@ use crate::analysis::control::Gains;
 #[cfg(feature = "std")]
 use crate::analysis::noise::{NoiseError, NoiseModel, Psd, Requirement};
 #[cfg(feature = "std")]
-use crate::analysis::robust::Ranges;
+use std::vec::Vec;
+
+#[cfg(feature = "std")]
+use crate::Config;
+#[cfg(feature = "std")]
+use crate::analysis::robust::{DesignError, Ranges, design};
 #[cfg(feature = "std")]
 use crate::analysis::sampled::{DEFAULT_ACTUATOR_HZ, MAX_DELAY, Sampling};
 
@@ -119,6 +124,68 @@ impl Spec {
     }
 }
 
+/// Where the gains of a spec's controller come from ([`Spec::controller`]).
+#[cfg(feature = "std")]
+#[derive(Clone, Debug, PartialEq)]
+pub enum GainSource {
+    /// Designed over the declared uncertainty set ([`design`]).
+    Designed,
+    /// Every gain from `[control]`.
+    Spec,
+    /// Designed, with the named `[control]` keys overriding the design.
+    Overridden(Vec<&'static str>),
+}
+
+/// The controller gains a spec's analysis uses, and where they come from.
+#[cfg(feature = "std")]
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChosenGains {
+    /// The gains.
+    pub gains: Gains,
+    /// Where they come from.
+    pub source: GainSource,
+}
+
+#[cfg(feature = "std")]
+impl Spec {
+    /// The `[control]` gain keys this spec gives, in the table's order.
+    pub fn given_gains(&self) -> Vec<&'static str> {
+        let c = self.control.unwrap_or_default();
+        [
+            ("position_hz", c.position_hz.is_some()),
+            ("acceleration_hz", c.acceleration_hz.is_some()),
+            ("leak_hz", c.leak_hz.is_some()),
+            ("cancellation", c.cancellation.is_some()),
+        ]
+        .into_iter()
+        .filter_map(|(k, given)| given.then_some(k))
+        .collect()
+    }
+
+    /// The controller of this spec (what `glimit report` and the firmware example use):
+    /// `[control]` when it gives every gain, otherwise the robust [`design`] of `config`
+    /// over `ranges`, with any gains `[control]` gives overriding the design's. The sampling
+    /// keys of `[control]` do not count: a spec that gives only them is designed.
+    pub fn controller(&self, config: &Config, ranges: &Ranges) -> Result<ChosenGains, DesignError> {
+        let keys = self.given_gains();
+        if keys.len() == 4 {
+            return Ok(ChosenGains {
+                gains: self.gains(Gains::default()),
+                source: GainSource::Spec,
+            });
+        }
+        let d = design(config, ranges)?;
+        Ok(ChosenGains {
+            gains: self.gains(d.gains),
+            source: if keys.is_empty() {
+                GainSource::Designed
+            } else {
+                GainSource::Overridden(keys)
+            },
+        })
+    }
+}
+
 #[cfg(feature = "std")]
 impl NoiseModel {
     /// The noise model of a spec's `[noise]` table: the same as [`Spec::noise_model`].
@@ -160,6 +227,53 @@ mod tests {
         assert_eq!(gains.cancellation, 0.0);
         assert_eq!((gains.acceleration_hz, gains.leak_hz), (2.0, 3.0));
         assert_eq!(Gains::from_spec(&with, base), gains);
+    }
+
+    /// The choice of [`Spec::controller`], on each side of each boundary: no gain given (the
+    /// design), one gain (the design, overridden there), all four (the table, no design),
+    /// and only sampling keys (which are not gains: the design). The set is the nominal
+    /// plant alone, so that each design is quick.
+    #[cfg(feature = "std")]
+    #[test]
+    fn the_controller_is_the_table_only_when_it_gives_every_gain() {
+        let spec = |extra: &str| {
+            let text = std::format!(
+                "{SPEC}\n[robustness]\nstiffness = [1, 1]\ndamping = [1, 1]\nactuator_gain = [1, 1]\nmass = [1, 1]\ncm_offset = 0\n{extra}"
+            );
+            Spec::parse("glimit.toml", &text).unwrap()
+        };
+        let base = spec("");
+        let config = base.resolve_with(&[]).unwrap();
+        let ranges = base.ranges();
+        let designed = design(&config, &ranges).unwrap().gains;
+        let none = base.controller(&config, &ranges).unwrap();
+        assert_eq!((none.gains, none.source), (designed, GainSource::Designed));
+        let sampling = spec("\n[control]\nsample_hz = 500\n");
+        assert_eq!(sampling.given_gains(), Vec::<&str>::new());
+        let c = sampling.controller(&config, &ranges).unwrap();
+        assert_eq!((c.gains, c.source), (designed, GainSource::Designed));
+        let one = spec("\n[control]\nleak_hz = 0.002\n");
+        let c = one.controller(&config, &ranges).unwrap();
+        assert_eq!(c.source, GainSource::Overridden(std::vec!["leak_hz"]));
+        assert_eq!(
+            c.gains,
+            Gains {
+                leak_hz: 0.002,
+                ..designed
+            }
+        );
+        let all = spec(
+            "\n[control]\nposition_hz = 0.02\nacceleration_hz = 3\nleak_hz = 0.001\ncancellation = 0.5\n",
+        );
+        assert_eq!(all.given_gains().len(), 4);
+        let c = all.controller(&config, &ranges).unwrap();
+        let table = Gains {
+            position_hz: 0.02,
+            acceleration_hz: 3.0,
+            leak_hz: 0.001,
+            cancellation: 0.5,
+        };
+        assert_eq!((c.gains, c.source), (table, GainSource::Spec));
     }
 
     #[cfg(feature = "std")]

@@ -23,6 +23,8 @@ use std::string::{String, ToString};
 use std::vec::Vec;
 
 pub use error::{Location, SpecError, SpecErrorKind, SpecErrors};
+#[cfg(feature = "std")]
+pub use gains::{ChosenGains, GainSource};
 pub use read::{MAX_DELAY_SAMPLES, is_identifier};
 
 /// A scalar of the spec: a number folded at compile time, or a runtime parameter.
