@@ -29,7 +29,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use plot::{
-    ACCEL_UNITS, Curve, Entry, Figure, FreqAxis, LENGTH_UNITS, Scale, Trace, Unit, YRange, colour,
+    ACCEL_UNITS, Curve, Entry, Figure, FreqAxis, FreqPanel, LENGTH_UNITS, Scale, Trace, Unit,
+    YRange, colour,
 };
 
 pub(crate) type Error = Box<dyn std::error::Error>;
@@ -618,13 +619,6 @@ impl Figure for SingularValues<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let area = plot::titled(
-            root,
-            "transmissibility: base to platform acceleration, worst of the centre of mass and the accelerometers",
-            s,
-        )?;
-        let (w, _) = area.dim_in_pixel();
-        let (chart, side) = area.split_horizontally(w - s.u(280));
         let db_of = |v: &[f64]| -> Vec<(f64, f64)> {
             self.r
                 .grid
@@ -649,15 +643,6 @@ impl Figure for SingularValues<'_> {
             ("g-LIMIT goal", goal_curve(BLACK.stroke_width(2))),
         ];
         let drawn: Vec<Curve> = curves.iter().map(|(_, c)| c.clone()).collect();
-        plot::freq_panel(
-            &chart,
-            &drawn,
-            HZ,
-            FreqAxis::Db { floor: FLOOR_DB },
-            "largest singular value of T (dB)",
-            Some("frequency (Hz)"),
-            s,
-        )?;
         let mut entries: Vec<Entry> = curves
             .iter()
             .map(|(label, c)| Entry::line(*label, c.style))
@@ -669,8 +654,21 @@ impl Figure for SingularValues<'_> {
             self.r.monte_carlo.stable
         )));
         entries.push(Entry::note("goal: Calhoun & Hampton 2002"));
-        plot::legend(&side, &entries, 24, s)?;
-        Ok(())
+        let panel = FreqPanel {
+            curves: &drawn,
+            hz: HZ,
+            axis: FreqAxis::Db { floor: FLOOR_DB },
+            y_desc: "largest singular value of T (dB)",
+            x_desc: Some("frequency (Hz)"),
+        };
+        plot::freq_figure(
+            root,
+            "transmissibility: base to platform acceleration, worst of the centre of mass and the accelerometers",
+            280,
+            &panel,
+            &entries,
+            s,
+        )
     }
 }
 
@@ -689,13 +687,6 @@ impl Figure for Direct {
     where
         DB::ErrorType: 'static,
     {
-        let area = plot::titled(
-            root,
-            "direct force f_d to platform acceleration (largest singular value)",
-            s,
-        )?;
-        let (w, _) = area.dim_in_pixel();
-        let (chart, side) = area.split_horizontally(w - s.u(280));
         let to_db = |v: &[(f64, f64)]| {
             v.iter()
                 .map(|(f, x)| (*f, db_floored(*x)))
@@ -707,17 +698,21 @@ impl Figure for Direct {
             Entry::line("open loop", open.style),
             Entry::line("closed loop", closed.style),
         ];
-        plot::freq_panel(
-            &chart,
-            &[open, closed],
-            HZ,
-            FreqAxis::Db { floor: FLOOR_DB },
-            "dB re 1 (m/s²)/N",
-            Some("frequency (Hz)"),
+        let panel = FreqPanel {
+            curves: &[open, closed],
+            hz: HZ,
+            axis: FreqAxis::Db { floor: FLOOR_DB },
+            y_desc: "dB re 1 (m/s²)/N",
+            x_desc: Some("frequency (Hz)"),
+        };
+        plot::freq_figure(
+            root,
+            "direct force f_d to platform acceleration (largest singular value)",
+            280,
+            &panel,
+            &entries,
             s,
-        )?;
-        plot::legend(&side, &entries, 24, s)?;
-        Ok(())
+        )
     }
 }
 
@@ -800,20 +795,24 @@ impl Figure for BodeFigure<'_> {
             let (om, op) = self.curves(self.open, |p| p.translation[i], open_style);
             plot::freq_panel(
                 &cells[i],
-                &[om, cm, goal.clone()],
-                HZ,
-                FreqAxis::Db { floor: FLOOR_DB },
-                &format!("|T_{axis}{axis}| (dB)"),
-                None,
+                &FreqPanel {
+                    curves: &[om, cm, goal.clone()],
+                    hz: HZ,
+                    axis: FreqAxis::Db { floor: FLOOR_DB },
+                    y_desc: &format!("|T_{axis}{axis}| (dB)"),
+                    x_desc: None,
+                },
                 s,
             )?;
             plot::freq_panel(
                 &cells[3 + i],
-                &[op, cp],
-                HZ,
-                FreqAxis::Phase,
-                &format!("phase of T_{axis}{axis} (deg)"),
-                Some("frequency (Hz)"),
+                &FreqPanel {
+                    curves: &[op, cp],
+                    hz: HZ,
+                    axis: FreqAxis::Phase,
+                    y_desc: &format!("phase of T_{axis}{axis} (deg)"),
+                    x_desc: Some("frequency (Hz)"),
+                },
                 s,
             )?;
         }
@@ -842,20 +841,24 @@ impl Figure for BodeFigure<'_> {
                 .unzip();
             plot::freq_panel(
                 &cells[i],
-                &mags,
-                HZ,
-                FreqAxis::Db { floor: FLOOR_DB },
-                &format!("{axis}'' (dB re 1 (rad/s²)/(m/s²))"),
-                None,
+                &FreqPanel {
+                    curves: &mags,
+                    hz: HZ,
+                    axis: FreqAxis::Db { floor: FLOOR_DB },
+                    y_desc: &format!("{axis}'' (dB re 1 (rad/s²)/(m/s²))"),
+                    x_desc: None,
+                },
                 s,
             )?;
             plot::freq_panel(
                 &cells[3 + i],
-                &phases,
-                HZ,
-                FreqAxis::Phase,
-                &format!("phase of {axis}'' (deg)"),
-                Some("frequency (Hz)"),
+                &FreqPanel {
+                    curves: &phases,
+                    hz: HZ,
+                    axis: FreqAxis::Phase,
+                    y_desc: &format!("phase of {axis}'' (deg)"),
+                    x_desc: Some("frequency (Hz)"),
+                },
                 s,
             )?;
         }

@@ -26,7 +26,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::Error;
-use super::plot::{self, Curve, Entry, Figure, FreqAxis, Scale, colour};
+use super::plot::{self, Curve, Entry, Figure, FreqAxis, FreqPanel, Scale, colour};
 
 /// The axes' names.
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -326,16 +326,6 @@ impl Figure for ResidualFigure<'_> {
             None => (0, 0, None),
         };
         let sr = &r.sites[site];
-        let area = plot::titled(
-            root,
-            &format!(
-                "residual acceleration at {}, axis {} (the worst site and axis): one-third-octave band RMS",
-                sr.site.name, AXES[axis]
-            ),
-            s,
-        )?;
-        let (w, _) = area.dim_in_pixel();
-        let (chart, side) = area.split_horizontally(w - s.u(300));
         let centres: Vec<f64> = r.bands.iter().map(|b| b.centre_hz).collect();
         let curve = |values: &[f64], style: ShapeStyle| {
             Curve::new(
@@ -364,15 +354,6 @@ impl Figure for ResidualFigure<'_> {
             ));
         }
         let drawn: Vec<Curve> = curves.iter().map(|(_, c)| c.clone()).collect();
-        plot::freq_panel(
-            &chart,
-            &drawn,
-            (BAND_RANGE[0], BAND_RANGE[1]),
-            FreqAxis::Db { floor: -120.0 },
-            "band RMS (dB re 1 µg)",
-            Some("one-third-octave band centre (Hz)"),
-            s,
-        )?;
         let mut entries: Vec<Entry> = curves
             .iter()
             .map(|(label, c)| {
@@ -396,8 +377,18 @@ impl Figure for ResidualFigure<'_> {
         }
         entries.push(Entry::note("sources independent:"));
         entries.push(Entry::note("mean squares add"));
-        plot::legend(&side, &entries, 24, s)?;
-        Ok(())
+        let panel = FreqPanel {
+            curves: &drawn,
+            hz: (BAND_RANGE[0], BAND_RANGE[1]),
+            axis: FreqAxis::Db { floor: -120.0 },
+            y_desc: "band RMS (dB re 1 µg)",
+            x_desc: Some("one-third-octave band centre (Hz)"),
+        };
+        let title = format!(
+            "residual acceleration at {}, axis {} (the worst site and axis): one-third-octave band RMS",
+            sr.site.name, AXES[axis]
+        );
+        plot::freq_figure(root, &title, 300, &panel, &entries, s)
     }
 }
 
@@ -693,13 +684,6 @@ impl Figure for SampledFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let area = plot::titled(
-            root,
-            "sampled loop: transmissibility, worst of the centre of mass and the accelerometers, up to Nyquist",
-            s,
-        )?;
-        let (w, _) = area.dim_in_pixel();
-        let (chart, side) = area.split_horizontally(w - s.u(300));
         let to_db = |v: &[f64]| -> Vec<(f64, f64)> {
             self.c
                 .grid
@@ -712,17 +696,6 @@ impl Figure for SampledFigure<'_> {
         let discrete = Curve::new(to_db(&worst(&self.c.discrete)), colour(0).stroke_width(2));
         let nyquist = 0.5 * self.sample_hz;
         let lo = SAMPLED_LO_HZ.min(0.5 * nyquist);
-        plot::freq_panel(
-            &chart,
-            &[continuous.clone(), discrete.clone()],
-            (lo, nyquist),
-            FreqAxis::Db {
-                floor: super::FLOOR_DB,
-            },
-            "largest singular value of T (dB)",
-            Some("frequency (Hz)"),
-            s,
-        )?;
         let (diff, at) = self.c.worst_below_tenth;
         let mut entries = vec![
             Entry::line("continuous loop", continuous.style),
@@ -746,8 +719,23 @@ impl Figure for SampledFigure<'_> {
             )));
         }
         entries.push(Entry::note(format!("Nyquist {} Hz", short(nyquist))));
-        plot::legend(&side, &entries, 24, s)?;
-        Ok(())
+        let panel = FreqPanel {
+            curves: &[continuous, discrete],
+            hz: (lo, nyquist),
+            axis: FreqAxis::Db {
+                floor: super::FLOOR_DB,
+            },
+            y_desc: "largest singular value of T (dB)",
+            x_desc: Some("frequency (Hz)"),
+        };
+        plot::freq_figure(
+            root,
+            "sampled loop: transmissibility, worst of the centre of mass and the accelerometers, up to Nyquist",
+            300,
+            &panel,
+            &entries,
+            s,
+        )
     }
 }
 

@@ -532,6 +532,7 @@ impl Curve {
 }
 
 /// The y axis of a frequency panel.
+#[derive(Clone, Copy, Debug)]
 pub enum FreqAxis {
     /// Magnitude in dB: the range of the values (within `floor`), ticks every 10 or 20 dB.
     Db {
@@ -542,19 +543,57 @@ pub enum FreqAxis {
     Phase,
 }
 
-/// Draws a frequency panel: the curves over `hz` (log axis) on the y axis `axis`.
-pub fn freq_panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    curves: &[Curve],
-    hz: (f64, f64),
-    axis: FreqAxis,
-    y_desc: &str,
-    x_desc: Option<&str>,
+/// What a frequency panel shows.
+pub struct FreqPanel<'a> {
+    /// The curves.
+    pub curves: &'a [Curve],
+    /// The frequency range (Hz), on a log axis.
+    pub hz: (f64, f64),
+    /// The y axis.
+    pub axis: FreqAxis,
+    /// The y axis' description.
+    pub y_desc: &'a str,
+    /// The x axis' description (`None` for a panel with another below it: no description,
+    /// less room).
+    pub x_desc: Option<&'a str>,
+}
+
+/// The figure of one frequency panel: `title` across the top, the panel, and `entries` in a
+/// legend strip `legend_width` wide (unscaled pixels) on its right.
+pub fn freq_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    legend_width: u32,
+    panel: &FreqPanel<'_>,
+    entries: &[Entry],
     s: Scale,
 ) -> Result<(), Error>
 where
     DB::ErrorType: 'static,
 {
+    let area = titled(root, title, s)?;
+    let (w, _) = area.dim_in_pixel();
+    let (chart, side) = area.split_horizontally(w - s.u(legend_width));
+    freq_panel(&chart, panel, s)?;
+    legend(&side, entries, 24, s)
+}
+
+/// Draws a frequency panel: its curves over its frequency range on its y axis.
+pub fn freq_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &FreqPanel<'_>,
+    s: Scale,
+) -> Result<(), Error>
+where
+    DB::ErrorType: 'static,
+{
+    let FreqPanel {
+        curves,
+        hz,
+        axis,
+        y_desc,
+        x_desc,
+    } = *panel;
     let values = curves
         .iter()
         .flat_map(|c| c.segments.iter().flatten())
