@@ -483,3 +483,98 @@ fn extreme_noise_and_sampling_finish_without_non_finite_numbers() {
         std::fs::remove_dir_all(scratch(&format!("out-{name}"))).ok();
     }
 }
+
+/// "robustly stable at every rate searched, down to 1 Hz": a controller slow enough for a
+/// 1 Hz loop (position corner and acceleration loop 0.001 Hz). The nominal plant and every vertex of the set,
+/// each re-evaluated and closed at 1 Hz (the nominal one also by hand,
+/// `hand_built_modulus`), are stable; and the gains ten times faster, whose slowest robust
+/// rate is above 1 Hz, leave a plant unstable there, so the same check can fail.
+#[test]
+fn a_slow_enough_controller_is_robust_at_every_rate_searched() {
+    use glimit::analysis::control::{Gains, Loops};
+    use glimit::analysis::robust::sweep::vertices;
+    use glimit::analysis::sampled::DiscreteLoop;
+    let slow = Gains {
+        position_hz: 0.001,
+        acceleration_hz: 0.001,
+        leak_hz: 0.0005,
+        cancellation: 0.0,
+    };
+    let out = report(
+        "slow",
+        &format!(
+            "\n[control]\nposition_hz = {}\nacceleration_hz = {}\nleak_hz = {}\ncancellation = {}\n",
+            slow.position_hz, slow.acceleration_hz, slow.leak_hz, slow.cancellation
+        ),
+    );
+    let s = line(&out, "sampled loop: ");
+    assert!(
+        s.contains("; robustly stable at every rate searched, down to 1 Hz (over the nominal plant and 2048 vertices)"),
+        "{s}"
+    );
+    // Slower still, the integrator's pole at 1 Hz is within rounding of the unit circle,
+    // and the line says so.
+    let out = report(
+        "slower",
+        "\n[control]\nposition_hz = 0.0001\nacceleration_hz = 0.001\nleak_hz = 0.00005\ncancellation = 0.0\n",
+    );
+    let s = line(&out, "sampled loop: ");
+    assert!(
+        s.contains("; robustly stable at every rate searched, down to 1 Hz (over the nominal plant and 2048 vertices; largest |z| there 1 - "),
+        "{s}"
+    );
+    assert!(
+        s.ends_with("within 1e-9 of the unit circle: not resolved)"),
+        "{s}"
+    );
+    let (config, m, _) = reference();
+    let set = default_set(&config);
+    let mut points = vertices(&set).unwrap();
+    points.push(set.nominal());
+    assert_eq!(points.len(), 2049);
+    let worst_at_1_hz = |g: &Gains| {
+        let k = Controller::design(&m, g, Loops::BOTH).unwrap();
+        let sampling = Sampling::for_gains(g).at_rate(1.0);
+        let one = |p: &Vec<f64>| {
+            let plant = set.plant(&config, p).unwrap();
+            DiscreteLoop::of_model(&config, &plant, &k, &sampling)
+                .unwrap()
+                .stability()
+                .unwrap()
+                .max_modulus
+        };
+        // Two threads (the machine's cores), each over half of the points.
+        let (a, b) = points.split_at(points.len() / 2);
+        let worst = std::thread::scope(|s| {
+            let h = s.spawn(|| a.iter().map(one).fold(0.0, f64::max));
+            let other = b.iter().map(one).fold(0.0, f64::max);
+            h.join().unwrap().max(other)
+        });
+        let by_hand =
+            hand_built_modulus(&m, &k, 1.0, 1000.0, sampling.prewarp_hz.expect("prewarped"));
+        (worst, by_hand)
+    };
+    let (slow_worst, slow_nominal) = worst_at_1_hz(&slow);
+    assert!(slow_worst < 1.0, "slow gains at 1 Hz: {slow_worst}");
+    assert!(
+        slow_nominal < 1.0,
+        "slow gains at 1 Hz, nominal, by hand: {slow_nominal}"
+    );
+    let faster = Gains {
+        position_hz: 0.01,
+        acceleration_hz: 0.01,
+        leak_hz: 0.005,
+        cancellation: 0.0,
+    };
+    let (faster_worst, _) = worst_at_1_hz(&faster);
+    assert!(
+        faster_worst > 1.0 + 1e-9,
+        "faster gains at 1 Hz: {faster_worst}"
+    );
+    println!(
+        "largest |z| at 1 Hz over 2049 plants: {slow_worst} (slow; nominal by hand {slow_nominal}), {faster_worst} (10x)"
+    );
+    for name in ["out-slow", "out-slower"] {
+        std::fs::remove_dir_all(scratch(name)).ok();
+    }
+}

@@ -582,11 +582,21 @@ impl SampledPart {
                         r.plants - 1
                     ),
                 };
+                // The answer's margin, when rounding could have decided it.
+                let (worst, _) = &r.stable_worst;
+                let unresolved = if (worst - 1.0).abs() < UNRESOLVED {
+                    format!(
+                        "; largest |z| there {}, within {UNRESOLVED:e} of the unit circle: not resolved",
+                        modulus_text(*worst)
+                    )
+                } else {
+                    String::new()
+                };
                 match r.unstable_hz {
                     Some(lo) => {
                         let _ = write!(
                             out,
-                            "; slowest robust rate {} Hz ({over}; unstable at {} Hz; the nominal plant alone {} Hz)",
+                            "; slowest robust rate {} Hz ({over}; unstable at {} Hz; the nominal plant alone {} Hz{unresolved})",
                             short(r.stable_hz),
                             short(lo),
                             short(r.nominal_hz)
@@ -595,7 +605,7 @@ impl SampledPart {
                     None => {
                         let _ = write!(
                             out,
-                            "; robustly stable at every rate searched, down to {} Hz ({over})",
+                            "; robustly stable at every rate searched, down to {} Hz ({over}{unresolved})",
                             short(r.stable_hz)
                         );
                     }
