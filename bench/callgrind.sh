@@ -18,7 +18,7 @@ ir() {
         | sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
 }
 printf '%-18s %14s\n' evaluator 'instr/eval'
-for e in params generated generated-update reference dynamic w2-generated w2-copy w2-reference w2-dynamic; do
+for e in params generated generated-to generated-update reference dynamic w2-generated w2-copy w2-reference w2-dynamic; do
     a=$(ir "$e" "$n")
     b=$(ir "$e" $((2 * n)))
     printf '%-18s %14.1f\n' "$e" "$(echo "($b - $a) / $n" | bc -l)"

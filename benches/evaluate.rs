@@ -45,6 +45,13 @@ fn w1(c: &mut Criterion) {
         })
     });
     let mut ss = w1_params(0).state_space();
+    group.bench_function("generated state_space_to", |b| {
+        b.iter(|| {
+            i = i.wrapping_add(1);
+            black_box(w1_params(i)).state_space_to(&mut ss);
+            black_box(&ss);
+        })
+    });
     group.bench_function("generated update_state_space", |b| {
         b.iter(|| {
             i = i.wrapping_add(1);

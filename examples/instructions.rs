@@ -1,6 +1,6 @@
 //! Evaluates one evaluator N times, for counting instructions under callgrind
 //! (`bench/callgrind.sh`): `instructions EVALUATOR N`, EVALUATOR one of `generated`,
-//! `generated-update`, `reference`, `dynamic`, `w2-generated`, `w2-copy`, `w2-reference`,
+//! `generated-to`, `generated-update`, `reference`, `dynamic`, `w2-generated`, `w2-copy`, `w2-reference`,
 //! `w2-dynamic`, `params`.
 
 #[path = "../benches/workloads/mod.rs"]
@@ -31,6 +31,10 @@ fn main() {
             }
             "generated" => {
                 let ss = black_box(w1_params(i)).state_space();
+                black_box(&ss);
+            }
+            "generated-to" => {
+                black_box(w1_params(i)).state_space_to(&mut ss);
                 black_box(&ss);
             }
             "generated-update" => {

@@ -5,7 +5,8 @@
 //! - [`GLimit`] is derived from `specs/glimit-symbolic.toml`: the reference configuration with
 //!   14 runtime parameters (mass, inertia, centre of mass, umbilical scales), each a field.
 //!   Its methods evaluate the flat generated code for the current field values; the
-//!   `update_*` methods rewrite in place only the entries that depend on the fields.
+//!   `update_*` methods rewrite in place only the entries that depend on the fields, and
+//!   `state_space_to` writes the whole plant into one the caller owns.
 //! - [`GLimitNumeric`] is derived from `specs/glimit.toml`, which is all numbers: a unit
 //!   struct whose every matrix is also an associated constant (`GLimitNumeric::STATE_SPACE`).
 //!
@@ -23,6 +24,11 @@
 //! m.mass = 30.0;
 //! m.update_state_space(&mut ss);
 //! assert_eq!(ss, m.state_space());
+//!
+//! // Every entry, into a plant the caller owns, whatever it held.
+//! let mut plant = GLimitNumeric::STATE_SPACE;
+//! m.state_space_to(&mut plant);
+//! assert_eq!(plant, ss);
 //! ```
 
 /// The reference configuration with 14 runtime parameters (`specs/glimit-symbolic.toml`);
