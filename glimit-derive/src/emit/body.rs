@@ -1,7 +1,9 @@
 //! Method bodies: each output starts as one literal of its constant entries (or as zeros)
 //! and the entries that depend on runtime parameters are written with
 //! `set(&mut m, row, col, value)`, in the order of the [`Schedule`], each output's
-//! statements after a doc comment naming its TM block.
+//! statements after a doc comment naming its TM block. A method that writes into a place
+//! its caller owns writes only those entries (an in-place update) or, column by column,
+//! every entry ([`Entries`]).
 
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};

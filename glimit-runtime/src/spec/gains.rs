@@ -128,7 +128,7 @@ impl Spec {
 #[cfg(feature = "std")]
 #[derive(Clone, Debug, PartialEq)]
 pub enum GainSource {
-    /// Designed over the declared uncertainty set ([`design`]).
+    /// Designed over the declared uncertainty set ([`design()`]).
     Designed,
     /// Every gain from `[control]`.
     Spec,
@@ -163,7 +163,7 @@ impl Spec {
     }
 
     /// The controller of this spec (what `glimit report` and the firmware example use):
-    /// `[control]` when it gives every gain, otherwise the robust [`design`] of `config`
+    /// `[control]` when it gives every gain, otherwise the robust [`design()`] of `config`
     /// over `ranges`, with any gains `[control]` gives overriding the design's. The sampling
     /// keys of `[control]` do not count: a spec that gives only them is designed.
     pub fn controller(&self, config: &Config, ranges: &Ranges) -> Result<ChosenGains, DesignError> {
