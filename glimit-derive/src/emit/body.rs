@@ -177,9 +177,9 @@ impl Emitter<'_> {
         &self,
         outputs: &[Output<'_>],
         program: &Program,
+        schedule: &Schedule,
         entries: Entries,
     ) -> TokenStream {
-        let schedule = Schedule::new(program);
         let printer = Printer {
             g: &program.g,
             fields: self.fields,
@@ -282,7 +282,12 @@ impl Emitter<'_> {
                 values.push(place.clone());
             }
         }
-        out.extend(self.statements(outputs, &program, Entries::Computed));
+        out.extend(self.statements(
+            outputs,
+            &program,
+            &Schedule::new(&program),
+            Entries::Computed,
+        ));
         (out, values)
     }
 }

@@ -14,6 +14,7 @@ use quote::{format_ident, quote};
 
 use crate::attr::{Container, ScalarType};
 use crate::graph::{Graph, Node, OpCount};
+use crate::schedule::Schedule;
 use crate::sym::Mat;
 use crate::tm::Model;
 
@@ -109,8 +110,10 @@ impl<'m> PlantUpdate<'m> {
     fn new(e: &Emitter<'_>, m: &'m Model) -> PlantUpdate<'m> {
         let places = plant_places(m);
         let program = e.program(&places);
-        let statements = e.statements(&places, &program, Entries::Computed);
-        let every = e.statements(&places, &program, Entries::Every);
+        // One schedule for both: the same statements, with or without the constants.
+        let schedule = Schedule::new(&program);
+        let statements = e.statements(&places, &program, &schedule, Entries::Computed);
+        let every = e.statements(&places, &program, &schedule, Entries::Every);
         PlantUpdate {
             places,
             statements,
@@ -308,6 +311,29 @@ fn state_space(
     }
 }
 
+/// A generated method writing into a plant the caller owns:
+/// `pub fn name(&self, ss: &mut StateSpace<T, NU, NY>)` with its doc lines and the origin.
+fn plant_method(
+    name: &str,
+    doc: &[&str],
+    body: TokenStream,
+    origin: &str,
+    constness: &TokenStream,
+    dims: Dims,
+    t: &syn::Ident,
+) -> TokenStream {
+    let [nu, ny, ..] = dims.trait_params().map(usize_lit);
+    let mut lines: Vec<String> = doc.iter().map(ToString::to_string).collect();
+    lines.extend([String::new(), origin.to_string()]);
+    let (doc, name) = (docs(&lines), format_ident!("{}", name));
+    quote! {
+        #doc
+        pub #constness fn #name(&self, ss: &mut ::glimit::__private::StateSpace<#t, #nu, #ny>) {
+            #body
+        }
+    }
+}
+
 /// `state_space_to()`: every entry of eq. (76), written into the caller's plant.
 fn state_space_to(
     plant: &PlantUpdate<'_>,
@@ -316,8 +342,7 @@ fn state_space_to(
     dims: Dims,
     t: &syn::Ident,
 ) -> TokenStream {
-    let [nu, ny, ..] = dims.trait_params().map(usize_lit);
-    let (body, what) = if plant.statements.is_empty() {
+    let (body, doc) = if plant.statements.is_empty() {
         (
             quote!(*ss = Self::state_space(self);),
             ["Copies the plant of eq. (76), a constant of this spec, into `ss`."].as_slice(),
@@ -334,15 +359,7 @@ fn state_space_to(
             .as_slice(),
         )
     };
-    let mut lines: Vec<String> = what.iter().map(ToString::to_string).collect();
-    lines.extend([String::new(), origin.to_string()]);
-    let doc = docs(&lines);
-    quote! {
-        #doc
-        pub #constness fn state_space_to(&self, ss: &mut ::glimit::__private::StateSpace<#t, #nu, #ny>) {
-            #body
-        }
-    }
+    plant_method("state_space_to", doc, body, origin, constness, dims, t)
 }
 
 /// `update_state_space()`: the entries of eq. (76) that depend on runtime parameters.
@@ -353,25 +370,17 @@ fn update_state_space(
     dims: Dims,
     t: &syn::Ident,
 ) -> TokenStream {
-    let [nu, ny, ..] = dims.trait_params().map(usize_lit);
     let body = if plant.statements.is_empty() {
         quote!(let _ = (self, ss);)
     } else {
         plant.statements.clone()
     };
-    let doc = docs(&[
-        "Updates a plant made by `state_space()` in place for the current runtime".to_string(),
-        "parameters: only the entries that depend on them are rewritten (the constant".to_string(),
-        "ones keep what `state_space()` wrote). Eq. (76).".to_string(),
-        String::new(),
-        origin.to_string(),
-    ]);
-    quote! {
-        #doc
-        pub #constness fn update_state_space(&self, ss: &mut ::glimit::__private::StateSpace<#t, #nu, #ny>) {
-            #body
-        }
-    }
+    let doc = [
+        "Updates a plant made by `state_space()` in place for the current runtime",
+        "parameters: only the entries that depend on them are rewritten (the constant",
+        "ones keep what `state_space()` wrote). Eq. (76).",
+    ];
+    plant_method("update_state_space", &doc, body, origin, constness, dims, t)
 }
 
 /// `sensor_output()`: y_s = [dP; A] (eqs. 69, 74, 76).
