@@ -10,26 +10,14 @@ use glimit::analysis::robust::{Assessment, DesignError, Ranges, Verdict};
 use glimit::spec::{GainSource, Spec};
 use glimit::{Config, Matrices};
 
-/// Where the controller's gains come from.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Source {
-    /// Designed by the tool over the declared set.
-    Designed,
-    /// Every gain from `[control]`.
-    Spec,
-    /// Designed, with the named `[control]` keys overriding the design.
-    Overridden(Vec<&'static str>),
-    /// No controller: only open-loop work (`simulate --case 1`).
-    None,
-}
-
 /// The controller the analysis uses.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Chosen {
     /// Its gains.
     pub gains: Gains,
-    /// Where they come from.
-    pub source: Source,
+    /// Where they come from; `None` for no controller (only open-loop work,
+    /// `simulate --case 1`).
+    pub source: Option<GainSource>,
 }
 
 /// The controller of a spec ([`Spec::controller`]): `[control]` when it gives every gain,
@@ -38,11 +26,7 @@ pub fn controller(spec: &Spec, config: &Config, ranges: &Ranges) -> Result<Chose
     let c = spec.controller(config, ranges)?;
     Ok(Chosen {
         gains: c.gains,
-        source: match c.source {
-            GainSource::Designed => Source::Designed,
-            GainSource::Spec => Source::Spec,
-            GainSource::Overridden(keys) => Source::Overridden(keys),
-        },
+        source: Some(c.source),
     })
 }
 
@@ -58,10 +42,12 @@ pub fn gains_text(g: &Gains) -> String {
 pub fn controller_line(c: &Chosen) -> String {
     let g = gains_text(&c.gains);
     match &c.source {
-        Source::Designed => format!("controller (designed by glimit, robust over the set): {g}"),
-        Source::Spec => format!("controller (from [control]): {g}"),
-        Source::None => String::from("controller: none (the loops are open in this case)"),
-        Source::Overridden(keys) => format!(
+        Some(GainSource::Designed) => {
+            format!("controller (designed by glimit, robust over the set): {g}")
+        }
+        Some(GainSource::Spec) => format!("controller (from [control]): {g}"),
+        None => String::from("controller: none (the loops are open in this case)"),
+        Some(GainSource::Overridden(keys)) => format!(
             "controller (designed by glimit, then [control] {} from the spec): {g}",
             keys.join(", ")
         ),

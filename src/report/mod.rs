@@ -905,7 +905,7 @@ pub fn analysis(
     let chosen = if loops_open {
         crate::robust::Chosen {
             gains: Gains::default(),
-            source: crate::robust::Source::None,
+            source: None,
         }
     } else {
         crate::robust::controller(spec, config, &ranges)?
