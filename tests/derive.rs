@@ -259,27 +259,17 @@ fn specs_are_tracked_for_rebuilds() {
 
 /// Every entry of a plant, as bits (so that 0.0 and -0.0 differ, and NaN equals itself).
 fn bits<const NU: usize, const NY: usize>(ss: &glimit::StateSpace<f64, NU, NY>) -> Vec<u64> {
-    [
-        ss.a.as_slice(),
-        ss.b1.as_slice(),
-        ss.b2.as_slice(),
-        ss.c.as_slice(),
-        ss.d1.as_slice(),
-        ss.d2.as_slice(),
-    ]
-    .concat()
-    .iter()
-    .map(|x| x.to_bits())
-    .collect()
+    ss.as_slices()
+        .concat()
+        .iter()
+        .map(|x| x.to_bits())
+        .collect()
 }
 
 fn fill_nan<const NU: usize, const NY: usize>(ss: &mut glimit::StateSpace<f64, NU, NY>) {
-    ss.a.fill(f64::NAN);
-    ss.b1.fill(f64::NAN);
-    ss.b2.fill(f64::NAN);
-    ss.c.fill(f64::NAN);
-    ss.d1.fill(f64::NAN);
-    ss.d2.fill(f64::NAN);
+    for m in ss.as_mut_slices() {
+        m.fill(f64::NAN);
+    }
 }
 
 /// `state_space_to()` on every spec's model: over a plant of NaN it writes `state_space()`.

@@ -68,8 +68,9 @@ fn f32_models_agree_with_f64_to_f32_precision() {
     assert_eq!(q.check(), Ok(()));
     // f32's `state_space_to()` writes every entry, as f64's does (tests/derive.rs).
     let mut ss = q.state_space();
-    ss.a.fill(f32::NAN);
-    ss.c.fill(f32::NAN);
+    for m in ss.as_mut_slices() {
+        m.fill(f32::NAN);
+    }
     q.state_space_to(&mut ss);
     assert_eq!(ss, q.state_space());
     let _: glimit::__private::nalgebra::SMatrix<f32, 8, 6> = q.position_sensor();

@@ -52,6 +52,33 @@ pub struct StateSpace<T, const NU: usize, const NY: usize> {
     pub d2: SMatrix<T, NY, NU>,
 }
 
+impl<T, const NU: usize, const NY: usize> StateSpace<T, NU, NY> {
+    /// The entries of the six matrices in contract order (A_p, B_1p, B_2p, C_p, D_1p, D_2p),
+    /// each column-major, as nalgebra stores them: 576 for N = 3.
+    pub fn as_slices(&self) -> [&[T]; 6] {
+        [
+            self.a.as_slice(),
+            self.b1.as_slice(),
+            self.b2.as_slice(),
+            self.c.as_slice(),
+            self.d1.as_slice(),
+            self.d2.as_slice(),
+        ]
+    }
+
+    /// [`StateSpace::as_slices`], mutable.
+    pub fn as_mut_slices(&mut self) -> [&mut [T]; 6] {
+        [
+            self.a.as_mut_slice(),
+            self.b1.as_mut_slice(),
+            self.b2.as_mut_slice(),
+            self.c.as_mut_slice(),
+            self.d1.as_mut_slice(),
+            self.d2.as_mut_slice(),
+        ]
+    }
+}
+
 /// The output map of the physical sensors, y_s = [dP; A] (eqs. 69, 74, 76): position
 /// sensors first, then accelerometers, each ordered `[1x 1z 2x 2z ...]`.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -81,14 +81,7 @@ pub fn count(syst: &mut SYST, per_tick: u32) {
     }
     // The check: CasADi's f32 plant against glimit's f32 `state_space()`, entry by entry.
     let ss = m.state_space();
-    let glimit = [
-        ss.a.as_slice(),
-        ss.b1.as_slice(),
-        ss.b2.as_slice(),
-        ss.c.as_slice(),
-        ss.d1.as_slice(),
-        ss.d2.as_slice(),
-    ];
+    let glimit = ss.as_slices();
     let (mut largest, mut worst, mut at) = (0f32, 0f32, 0usize);
     let k: usize = glimit.iter().map(|s| s.len()).sum();
     for (i, (g, c)) in glimit.iter().flat_map(|s| s.iter()).zip(&out).enumerate() {

@@ -218,8 +218,9 @@ macro_rules! measured {
                 // the update over one evaluated for other parameters, and `state_space()`.
                 let plant = m.state_space();
                 let mut to = plant;
-                to.a.fill(<$t as Scalar>::of(f64::NAN));
-                to.c.fill(<$t as Scalar>::of(f64::NAN));
+                for entries in to.as_mut_slices() {
+                    entries.fill(<$t as Scalar>::of(f64::NAN));
+                }
                 state_space_to(&m, &mut to);
                 let mut other = m;
                 <$t as Scalar>::set_mass(
@@ -228,7 +229,14 @@ macro_rules! measured {
                 );
                 let mut updated = other.state_space();
                 update(&m, &mut updated);
-                if to != plant || updated != plant {
+                let same = |x: &StateSpace<$t, NU, NX>| {
+                    x.as_slices()
+                        .iter()
+                        .flat_map(|s| s.iter())
+                        .zip(plant.as_slices().iter().flat_map(|s| s.iter()))
+                        .all(|(a, b)| a.bits() == b.bits())
+                };
+                if !same(&to) || !same(&updated) {
                     hprintln!(
                         "{}: state_space_to, update_state_space and state_space disagree",
                         $kind
