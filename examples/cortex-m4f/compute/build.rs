@@ -69,13 +69,15 @@ fn main() {
     let chosen = spec
         .controller(&config, &ranges)
         .expect("the controller of the reference spec");
-    let (gains, source) = (
-        chosen.gains,
-        match chosen.source {
-            GainSource::Spec => "from [control]",
-            _ => "designed by glimit, robust over the set",
-        },
-    );
+    let source = match &chosen.source {
+        GainSource::Spec => String::from("from [control]"),
+        GainSource::Designed => String::from("designed by glimit, robust over the set"),
+        GainSource::Overridden(keys) => format!(
+            "designed by glimit, then [control] {} from the spec",
+            keys.join(", ")
+        ),
+    };
+    let gains = chosen.gains;
     let k = Controller::design(&nominal, &gains, Loops::BOTH).expect("the controller");
     let sampling = Sampling::for_gains(&gains);
     sampling.validate().expect("the default sampling");

@@ -1,5 +1,6 @@
 //! What the analysis takes from a spec: the controller's [`Gains`] from the `[control]`
-//! table (and the choice between them and the robust design, [`Spec::controller`]), the robustness [`Ranges`] from `[robustness]`, the sampled loop's `Sampling` from
+//! table (and the choice between them and the robust design, [`Spec::controller`]), the
+//! robustness [`Ranges`] from `[robustness]`, the sampled loop's `Sampling` from
 //! `[control]`'s sampling keys, and the `NoiseModel` and `Requirement` from `[noise]`. The
 //! conversions live with the reader, so that the analysis does not depend on the spec format
 //! (`analysis::control`, `analysis::robust`, `analysis::noise` and `analysis::sampled` know
