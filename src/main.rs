@@ -14,9 +14,10 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
+use cli::summary::number;
 use glimit::analysis::cases::Case;
 use glimit::analysis::modes::Mode;
-use glimit::export::matlab_matrices;
+use glimit::analysis::report::{Options, Parts, Report, Warning};
 use glimit::spec::Spec;
 use glimit::{Matrices, Reference};
 use nalgebra::{DMatrix, Vector3};
@@ -233,10 +234,9 @@ enum Task {
     Freq,
 }
 
-/// `report`, `simulate` and `freq`.
+/// `report`, `simulate` and `freq`: the library's [`Report`], then its files and summary.
 fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
     let (spec, reference) = load(&args.spec, &args.set)?;
-    let config = reference.config();
     let file = args.spec.display().to_string();
     let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
     let stem = args
@@ -247,160 +247,39 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("target/glimit-report").join(&stem));
-    // Output errors name the output, not the spec.
-    let unwritable = |path: &Path, e: &dyn std::fmt::Display| {
-        vec![format!("{}: cannot write the output: {e}", path.display())]
-    };
-    let written = |e: Box<dyn std::error::Error>| {
-        if e.is::<std::io::Error>()
-            || e.is::<plotters::drawing::DrawingAreaErrorKind<std::io::Error>>()
-        {
-            unwritable(&dir, &e)
-        } else {
-            fail(&e)
-        }
-    };
     std::fs::create_dir_all(&dir).map_err(|e| {
         vec![format!(
             "{}: cannot create the output directory: {e}",
             dir.display()
         )]
     })?;
-    let cases: Vec<u32> = match task {
-        Task::Report => vec![1, 2, 3],
-        Task::Case(n) => vec![n],
-        Task::Freq => vec![],
+    let parts = match task {
+        Task::Report => Parts::Report,
+        Task::Case(n) => Parts::Case(Case::from_number(n).ok_or_else(|| fail(&"no such case"))?),
+        Task::Freq => Parts::Freq,
     };
-    // The design, the model files (report), each case, the robustness (report, freq), the
-    // residual acceleration and the sampled loop (report, freq).
-    let total = 1
-        + usize::from(matches!(task, Task::Report))
-        + cases.len()
-        + 2 * usize::from(!matches!(task, Task::Case(_)));
     let started = std::time::SystemTime::now();
-    let steps = cli::progress::Steps::new(total);
-    steps.start("controller design over the declared uncertainty set");
-    // Case 1 runs with the loops open: it needs no controller.
-    let loops_open = matches!(task, Task::Case(1));
-    let a = report::analysis(&spec, &reference, loops_open).map_err(|e| fail(&e))?;
-    let mut out = String::new();
-    let _ = writeln!(out, "{} ({file}) -> {}", spec.name, dir.display());
-    let _ = writeln!(out, "{}", robust::controller_line(&a.chosen));
-    if matches!(task, Task::Report) {
-        steps.start("model, JSON and MATLAB");
-        let (json, m) = (dir.join("model.json"), dir.join("model.m"));
-        let bytes = std::fs::read(&args.spec).map_err(|e| fail(&e))?;
-        let meta = glimit::export::Meta::new(&spec.name, &file, &bytes);
-        let text = glimit::export::json_with_meta(&a.matrices, &meta).map_err(|e| fail(&e))?;
-        std::fs::write(&json, text + "\n").map_err(|e| unwritable(&json, &e))?;
-        std::fs::write(&m, matlab_matrices(&a.matrices, &spec.name))
-            .map_err(|e| unwritable(&m, &e))?;
-        let modes = a.matrices.modes().map_err(|e| fail(&e))?;
-        let _ = writeln!(out, "open-loop modes:");
-        for (i, m) in modes.iter().enumerate() {
-            let what = match m {
-                Mode::Oscillatory {
-                    frequency_hz,
-                    damping_ratio,
-                    ..
-                } => format!("{} Hz, zeta {damping_ratio:.4}", number(*frequency_hz, 4)),
-                Mode::Rigid { .. } => "0.0000 Hz, zeta rigid".to_string(),
-                Mode::Real { .. } => match (m.time_constant(), m.doubling_time()) {
-                    (Some(tau), _) => format!("real, tau = {} s", number(tau, 4)),
-                    (_, Some(t2)) => format!("real, UNSTABLE, doubling time {} s", number(t2, 4)),
-                    _ => "real".to_string(),
-                },
-            };
-            let _ = writeln!(out, "  {}: {what}", i + 1);
+    let steps = cli::progress::Steps::new(parts.stages().len() + 1);
+    let options = Options {
+        draws: args.sampling.draws,
+        seed: args.sampling.seed,
+    };
+    let report = Report::run(&spec, &reference, parts, options, &mut |stage| {
+        steps.start(&cli::summary::stage_text(stage, parts))
+    })
+    .map_err(|e| fail(&e))?;
+    steps.start("plots and files");
+    let text = cli::summary::summary(&report, &file, &dir.display().to_string());
+    let bytes = std::fs::read(&args.spec).map_err(|e| fail(&e))?;
+    let meta = glimit::export::Meta::new(&spec.name, &file, &bytes);
+    report::write_all(&report, &meta, &text, &dir).map_err(|e| match e {
+        report::WriteError::Output(path, e) => {
+            vec![format!("{}: cannot write the output: {e}", path.display())]
         }
-    }
-    for n in cases {
-        steps.start(&format!("case {n}: linear and nonlinear simulation"));
-        let case = Case::from_number(n).ok_or_else(|| fail(&"no such case"))?;
-        let cmp = report::case(&a, case, &dir).map_err(written)?;
-        let worst = cmp.worst_relative().into_iter().reduce(|a, b| {
-            if a.is_nan() || b.is_nan() {
-                f64::NAN
-            } else {
-                a.max(b)
-            }
-        });
-        let verdict = match (cmp.diverged_at(), worst) {
-            (Some(t), _) => {
-                let which = if cmp.linear.diverged_at == Some(t) {
-                    "linear"
-                } else {
-                    "nonlinear"
-                };
-                format!("diverged at t = {t:.2} s ({which} model)")
-            }
-            (None, Some(w)) if w.is_finite() => format!("worst relative difference {w:.2e}"),
-            _ => "no finite difference".to_string(),
-        };
-        let _ = write!(
-            out,
-            "case {n}: linear vs nonlinear, {verdict} (case{n}.csv, case{n}.svg, case{n}.png)"
-        );
-        if case == Case::InitialDisplacement {
-            match cmp.settling_time() {
-                Some(t) => {
-                    let _ = write!(out, "; settles (2%) in {t:.1} s");
-                }
-                None => {
-                    let _ = write!(out, "; does not settle within the run");
-                }
-            }
-        }
-        out.push('\n');
-    }
-    if !matches!(task, Task::Case(_)) {
-        steps.start("robustness: mu, vertices, Monte Carlo, travel, transmissibility");
-        let r = report::assessment(&a, config, args.sampling.draws, args.sampling.seed)
-            .map_err(|e| fail(&e))?;
-        report::freq(&a, &r, &dir).map_err(written)?;
-        let controller = dir.join("controller.json");
-        std::fs::write(
-            &controller,
-            glimit::export::controller_json(&r, &spec.name) + "\n",
-        )
-        .map_err(|e| unwritable(&controller, &e))?;
-        out.push_str(&robust::summary(&r, config, &a.matrices));
-        let report = matches!(task, Task::Report);
-        steps.start(if report {
-            "residual acceleration and the sampled loop (slowest robust rate over the set)"
-        } else {
-            "the sampled loop"
-        });
-        if report {
-            let residual = report::noise::residual_part(
-                &spec,
-                config,
-                &a.matrices,
-                &r.controller,
-                r.set.ranges.travel_limit,
-            );
-            residual.write(&dir).map_err(written)?;
-            out.push_str(&residual.summary());
-        }
-        // The rate search (every vertex of the set at each probed rate) is the report's.
-        let sampled = report::noise::sampled_part(
-            config,
-            &a.matrices,
-            &r.controller,
-            spec.sampling(&a.chosen.gains),
-            a.chosen.gains.acceleration_hz,
-            if report {
-                report::noise::search_for(&r)
-            } else {
-                report::noise::Search::No
-            },
-        );
-        sampled.write(&dir).map_err(written)?;
-        out.push_str(&sampled.summary());
-    }
+        report::WriteError::Export(e) => fail(&e),
+    })?;
     drop(steps);
-    out.push_str(&files_written(&dir, started));
-    Ok(out)
+    Ok(text + &files_written(&dir, started))
 }
 
 /// The line that ends `report`, `simulate` and `freq`: every file of `dir` this run wrote
@@ -438,69 +317,27 @@ fn size(bytes: u64) -> String {
 }
 
 /// Reads a spec, resolves its runtime parameters (`--set` over `[parameters]`) and builds its
-/// reference evaluator (the model's own checks), or the error lines; prints the warnings.
+/// reference evaluator (the model's own checks), or the error lines; prints the warnings
+/// (the library's [`glimit::analysis::report::warnings`]), once each.
 fn load(path: &Path, set: &[(String, f64)]) -> Result<(Spec, Reference), Vec<String>> {
     let lines = |e: glimit::spec::SpecErrors| e.iter().map(|e| e.to_string()).collect::<Vec<_>>();
     let spec = Spec::from_path(path).map_err(lines)?;
     let config = spec.resolve_with(set).map_err(lines)?;
+    let file = path.display().to_string();
     for p in spec.unused_parameters() {
-        eprintln!(
-            "warning: {}:{}:{}: parameters.{}: declared but no key uses it (`--set {}` is refused)",
-            path.display(),
-            p.location.line,
-            p.location.col,
-            p.name,
-            p.name
-        );
+        let w = Warning::UnusedParameter {
+            name: p.name.clone(),
+            location: p.location.clone(),
+        };
+        eprintln!("warning: {}", w.line(&file));
     }
-    let reference = Reference::new(config).map_err(|e| vec![format!("{}: {e}", path.display())])?;
-    for w in warnings(&reference) {
-        eprintln!("warning: {}: {w}", path.display());
+    let reference = Reference::new(config).map_err(|e| vec![format!("{file}: {e}")])?;
+    for w in glimit::analysis::report::warnings(&spec, &reference) {
+        if !matches!(w, Warning::UnusedParameter { .. }) {
+            eprintln!("warning: {}", w.line(&file));
+        }
     }
     Ok((spec, reference))
-}
-
-/// The condition number above which a sensor or actuator map is reported ill-conditioned.
-const CONDITION_WARNING: f64 = 1e6;
-
-/// What an engineer should know about a configuration that is legal but suspect: one line
-/// each, on stderr, never an error.
-fn warnings(reference: &Reference) -> Vec<String> {
-    let config = reference.config();
-    let mut out = Vec::new();
-    for (i, u) in config.umbilicals.iter().enumerate() {
-        for (what, m, unit) in [
-            ("stiffness", &u.stiffness, "N/m"),
-            ("damping", &u.damping, "N s/m"),
-        ] {
-            let sym = (m + m.transpose()) * 0.5;
-            let min = sym.symmetric_eigenvalues().min();
-            if min < 0.0 {
-                out.push(format!(
-                    "umbilical {}: the {what} is negative in some direction (smallest eigenvalue {min:.4e} {unit}): a negative scale or coefficient",
-                    i + 1
-                ));
-            }
-        }
-    }
-    let m = Matrices::from_reference(reference);
-    for (what, c) in glimit::analysis::control::conditioning(&m) {
-        if c > CONDITION_WARNING {
-            out.push(format!(
-                "the {what} map is ill-conditioned (condition number {}, above {CONDITION_WARNING:e}): nearly colocated modules; its pseudo-inverse amplifies errors as much",
-                if c.is_finite() { format!("{c:.2e}") } else { String::from("unbounded") }
-            ));
-        }
-    }
-    if let Ok(eig) = glimit::analysis::eigen::eigenvalues(&m.a) {
-        let re = glimit::analysis::eigen::spectral_abscissa(&eig);
-        if re > 1e-9 {
-            out.push(format!(
-                "the open-loop plant A_p is unstable (largest real part {re:.4e} 1/s)"
-            ));
-        }
-    }
-    out
 }
 
 /// The text `glimit model` prints, or its error lines.
@@ -547,9 +384,9 @@ fn model(args: &ModelArgs) -> Result<String, Vec<String>> {
         Some(_)
             if args.matlab || args.python || args.npz.is_some() || args.check_values.is_some() =>
         {
-            let ranges = glimit::analysis::robust::Ranges::from_spec(&spec);
-            let chosen =
-                robust::controller(&spec, reference.config(), &ranges).map_err(|e| fail(&e))?;
+            let chosen = spec
+                .controller(reference.config(), &spec.ranges())
+                .map_err(|e| fail(&e))?;
             let k =
                 Controller::design(&matrices, &chosen.gains, Loops::BOTH).map_err(|e| fail(&e))?;
             Some((chosen.gains, k))
@@ -657,11 +494,7 @@ fn human(file: &str, r: &Reference, m: &Matrices, modes: &[Mode]) -> String {
                 if multiplicity == 2 { "0, 0" } else { "0" }.to_string() + " (rigid-body mode)",
             ),
             Mode::Real { eigenvalue } => {
-                let note = match (mode.time_constant(), mode.doubling_time()) {
-                    (Some(tau), _) => format!("real, tau = {} s", number(tau, 4)),
-                    (_, Some(t2)) => format!("real, UNSTABLE, doubling time {} s", number(t2, 4)),
-                    _ => "real".to_string(),
-                };
+                let note = cli::summary::real_mode_note(mode);
                 let l = number(eigenvalue, 6);
                 ("-".to_string(), "-".to_string(), format!("{l} ({note})"))
             }
@@ -669,16 +502,6 @@ fn human(file: &str, r: &Reference, m: &Matrices, modes: &[Mode]) -> String {
         let _ = writeln!(out, "  {:<4}   {f:<10}  {zeta:<9}  {eig}", i + 1);
     }
     out
-}
-
-/// `x` with `digits` decimals where that reads well (0, or 1e-4 <= |x| < 1e6), else in
-/// scientific notation: an extreme spec's eigenvalues print in a few characters.
-fn number(x: f64, digits: usize) -> String {
-    if x == 0.0 || (1e-4..1e6).contains(&x.abs()) {
-        format!("{x:.digits$}")
-    } else {
-        format!("{x:.digits$e}")
-    }
 }
 
 /// `name (RxC)` and `suffix` on a line of its own after a blank one, then the rows.
@@ -695,71 +518,36 @@ fn write_matrix(out: &mut String, name: &str, m: &DMatrix<f64>, suffix: &str) {
 
 /// `glimit robust`.
 fn robust_command(args: &RobustArgs) -> Result<String, Vec<String>> {
-    use glimit::analysis::robust::{Lft, Ranges, UncertaintySet, assess, mu_grid};
     let (spec, reference) = load(&args.spec, &args.set)?;
-    let config = reference.config();
     let file = args.spec.display().to_string();
     let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
-    let ranges = Ranges::from_spec(&spec);
-    let steps = cli::progress::Steps::new(2);
-    steps.start("controller design over the declared set");
-    let chosen = robust::controller(&spec, config, &ranges).map_err(|e| fail(&e))?;
-    steps.start("mu, vertices, Monte Carlo, travel");
-    let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
-    let a = assess(
-        config,
-        &set,
-        &chosen.gains,
-        args.sampling.draws,
-        args.sampling.seed,
-    )
+    let steps = cli::progress::Steps::new(Parts::Robust.stages().len());
+    let options = Options {
+        draws: args.sampling.draws,
+        seed: args.sampling.seed,
+    };
+    let report = Report::run(&spec, &reference, Parts::Robust, options, &mut |stage| {
+        steps.start(&cli::summary::stage_text(stage, Parts::Robust))
+    })
     .map_err(|e| fail(&e))?;
+    drop(steps);
+    let Some(r) = &report.robustness else {
+        return Err(fail(&"no robustness section"));
+    };
     if let Some(path) = &args.mu_samples {
-        let lft = Lft::new(config, &set, &a.controller).map_err(|e| fail(&e))?;
-        let grid = mu_grid(&lft).map_err(|e| fail(&e))?;
-        let text = mu_samples(&lft, &grid).map_err(|e| fail(&e))?;
+        let text =
+            glimit::export::mu_samples(reference.config(), &r.assessment).map_err(|e| fail(&e))?;
         std::fs::write(path, text)
             .map_err(|e| vec![format!("{}: cannot write the output: {e}", path.display())])?;
     }
     if args.json {
-        return Ok(glimit::export::controller_json(&a, &spec.name) + "\n");
+        return Ok(glimit::export::controller_json(&r.assessment, &spec.name) + "\n");
     }
     let mut out = String::new();
     let _ = writeln!(out, "{} ({file})", spec.name);
-    let _ = writeln!(out, "{}", robust::controller_line(&chosen));
-    out.push_str(&robust::summary(
-        &a,
-        config,
-        &Matrices::from_reference(&reference),
-    ));
+    let _ = writeln!(out, "{}", robust::controller_line(&report.controller));
+    out.push_str(&robust::summary(r));
     Ok(out)
-}
-
-/// The LFT's `M(j w)` on `grid` with glimit's mu bounds, as JSON.
-fn mu_samples(
-    lft: &glimit::analysis::robust::Lft,
-    grid: &[f64],
-) -> Result<String, Box<dyn std::error::Error>> {
-    use glimit::analysis::robust::mu;
-    let mut points = Vec::new();
-    for &hz in grid {
-        let Some(m) = lft.m(hz) else { continue };
-        let b = mu::bounds(&m, &lft.blocks, None)?;
-        let part = |f: &dyn Fn(&nalgebra::Complex<f64>) -> f64| -> Vec<Vec<f64>> {
-            m.row_iter().map(|r| r.iter().map(f).collect()).collect()
-        };
-        points.push(serde_json::json!({
-            "hz": hz,
-            "re": part(&|z| z.re),
-            "im": part(&|z| z.im),
-            "upper": b.upper,
-            "lower": b.lower,
-        }));
-    }
-    Ok(serde_json::to_string(&serde_json::json!({
-        "blocks": lft.blocks,
-        "points": points,
-    }))?)
 }
 
 #[cfg(test)]

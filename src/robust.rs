@@ -1,34 +1,15 @@
-//! `glimit robust` and the robustness section of `glimit report`: which controller, how it
-//! fares over the declared uncertainty set, and the verdict.
+//! The robustness section as text (`glimit robust`, and the robustness part of `glimit
+//! report`): which controller, how it fares over the declared uncertainty set, and the
+//! verdict, all read from the library's [`Robustness`].
 
 use std::fmt::Write as _;
 
-use glimit::analysis::control::{ClosedLoop, Controller, Gains, Loops};
-use glimit::analysis::freq::{SiteResponse, db, goal, refine_peak};
-use glimit::analysis::robust::assess::worst_excess;
-use glimit::analysis::robust::{Assessment, DesignError, Ranges, Verdict};
-use glimit::spec::{GainSource, Spec};
-use glimit::{Config, Matrices};
-
-/// The controller the analysis uses.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Chosen {
-    /// Its gains.
-    pub gains: Gains,
-    /// Where they come from; `None` for no controller (only open-loop work,
-    /// `simulate --case 1`).
-    pub source: Option<GainSource>,
-}
-
-/// The controller of a spec ([`Spec::controller`]): `[control]` when it gives every gain,
-/// otherwise the design over the declared set with any `[control]` values overriding it.
-pub fn controller(spec: &Spec, config: &Config, ranges: &Ranges) -> Result<Chosen, DesignError> {
-    let c = spec.controller(config, ranges)?;
-    Ok(Chosen {
-        gains: c.gains,
-        source: Some(c.source),
-    })
-}
+use glimit::analysis::control::Gains;
+use glimit::analysis::freq::db;
+use glimit::analysis::report::{Chosen, Peak, RobustStability, Robustness};
+use glimit::analysis::robust::{Assessment, Points, Verdict};
+use glimit::analysis::stability::Stability;
+use glimit::spec::GainSource;
 
 /// `position corner 0.008 Hz, acceleration loop 8 Hz, leak 0.005 Hz, cancellation 0.75`.
 pub fn gains_text(g: &Gains) -> String {
@@ -69,14 +50,6 @@ fn set_line(a: &Assessment) -> String {
     )
 }
 
-/// The value of a curve at the grid point nearest `f`.
-fn at(grid: &[f64], values: &[f64], f: f64) -> Option<f64> {
-    grid.iter()
-        .zip(values)
-        .min_by(|a, b| (a.0 / f).ln().abs().total_cmp(&(b.0 / f).ln().abs()))
-        .map(|(_, v)| *v)
-}
-
 /// A dB figure: `-21.9`, `< -200` for zero (or less), `pole` where the response is
 /// unbounded (a pole on the imaginary axis), `n/a` where there is none.
 fn db_text(x: Option<f64>) -> String {
@@ -89,8 +62,8 @@ fn db_text(x: Option<f64>) -> String {
 }
 
 /// The verdict line.
-pub fn verdict_line(a: &Assessment) -> String {
-    match a.verdict() {
+pub fn verdict_line(v: &Verdict) -> String {
+    match *v {
         Verdict::MeetsRobustly { margin_db } => format!(
             "verdict: meets the goal robustly (0.01-10 Hz: the envelope of every draw stays under the goal, smallest margin {margin_db:.1} dB)"
         ),
@@ -109,28 +82,39 @@ pub fn verdict_line(a: &Assessment) -> String {
     }
 }
 
-/// The robustness summary of an assessment of `config`, whose model is `nominal`.
-pub fn summary(a: &Assessment, config: &Config, nominal: &Matrices) -> String {
+/// `stable`, `marginally stable (rigid-body modes at 0)` or `UNSTABLE`.
+fn stability_text(s: &Stability) -> &'static str {
+    match s {
+        Stability::Stable { .. } => "stable",
+        Stability::Marginal { .. } => "marginally stable (rigid-body modes at 0)",
+        Stability::Unstable { .. } => "UNSTABLE",
+    }
+}
+
+/// The robustness summary.
+pub fn summary(r: &Robustness) -> String {
+    let a = &r.assessment;
     let mut out = String::new();
     let _ = writeln!(out, "{}", set_line(a));
     let _ = writeln!(
         out,
         "nominal closed loop: {} (largest real part {:.3e} 1/s); open loop (A_p): {} (largest real part {:.3e} 1/s)",
-        if a.nominal_abscissa < 0.0 {
-            "stable"
-        } else {
-            "UNSTABLE"
-        },
-        a.nominal_abscissa,
-        if a.open_abscissa < -1e-12 {
-            "stable"
-        } else if a.open_abscissa <= 1e-9 {
-            "marginally stable (rigid-body modes at 0)"
-        } else {
-            "UNSTABLE"
-        },
-        a.open_abscissa
+        stability_text(&r.nominal),
+        r.nominal.abscissa(),
+        stability_text(&r.open_loop),
+        r.open_loop.abscissa()
     );
+    stability_lines(&mut out, r);
+    margin_lines(&mut out, a);
+    travel_line(&mut out, r);
+    transmissibility_lines(&mut out, r);
+    let _ = writeln!(out, "{}", verdict_line(&r.verdict));
+    out
+}
+
+/// mu, the vertices, the Monte Carlo and robust stability.
+fn stability_lines(out: &mut String, r: &Robustness) {
+    let a = &r.assessment;
     match &a.mu {
         Some(m) => {
             let _ = writeln!(
@@ -165,8 +149,8 @@ pub fn summary(a: &Assessment, config: &Config, nominal: &Matrices) -> String {
     }
     let mc = &a.monte_carlo;
     let seed = match mc.points {
-        glimit::analysis::robust::Points::MonteCarlo { seed } => seed,
-        glimit::analysis::robust::Points::Vertices => 0,
+        Points::MonteCarlo { seed } => seed,
+        Points::Vertices => 0,
     };
     let _ = writeln!(
         out,
@@ -176,150 +160,128 @@ pub fn summary(a: &Assessment, config: &Config, nominal: &Matrices) -> String {
         100.0 * mc.stable as f64 / mc.count.max(1) as f64,
         mc.worst_abscissa
     );
-    if a.robustly_stable() {
-        let _ = writeln!(out, "robust stability: robust over the declared set");
-    } else {
-        match &a.destabilising {
-            Some((values, re)) => {
-                let _ = writeln!(
-                    out,
-                    "robust stability: NOT ROBUST: the closed loop is unstable at {} (largest real part {re:.3e} 1/s)",
-                    a.set.describe(values)
-                );
-            }
-            None => {
-                let _ = writeln!(
-                    out,
-                    "robust stability: NOT ROBUST: mu reaches 1 (no sampled exact plant is unstable)"
-                );
-            }
+    let _ = match &r.robust {
+        RobustStability::Robust => {
+            writeln!(out, "robust stability: robust over the declared set")
         }
-    }
-    if !a.margins.is_empty() {
-        let _ = writeln!(
+        RobustStability::NotRobust {
+            at: Some((values, re)),
+        } => writeln!(
             out,
-            "classical margins of the nominal loop, broken at each actuator with the others closed:"
-        );
-        let names = glimit::export::control_names(a.margins.len() / 2);
-        let factor_db = |g: f64| {
-            if g.is_finite() && g > 0.0 {
-                format!("{:+.1} dB", db(g))
-            } else {
-                String::from("none")
-            }
-        };
-        let or_none = |x: f64, text: String| {
-            if x.is_finite() {
-                text
-            } else {
-                String::from("none")
-            }
-        };
-        for m in &a.margins {
-            let (lo, hi) = m.disk_gains();
-            let disk_gain = if m.disk >= 2.0 - 1e-9 {
-                String::from("any gain")
-            } else {
-                format!("gain {:+.1}/{:+.1} dB", db(lo), db(hi))
-            };
-            let _ = writeln!(
-                out,
-                "  {:<5} gain margin {} / {}, phase margin {}, delay margin {}, disk margin {:.3} ({disk_gain}, phase {:.1} deg)",
-                names.get(m.channel).map_or("?", |s| s.as_str()),
-                factor_db(m.gain_up.0),
-                factor_db(m.gain_down.0),
-                or_none(
-                    m.phase.0,
-                    format!("{:.1} deg at {:.4} Hz", m.phase.0, m.phase.1)
-                ),
-                or_none(m.delay, format!("{:.3} s", m.delay)),
-                m.disk,
-                m.disk_phase_deg()
-            );
-        }
-    }
-    let limit = a.set.ranges.travel_limit;
-    match &a.travel {
-        Ok(t) => {
-            let verdict = |p: f64| if p <= limit { "within" } else { "EXCEEDS" };
-            let _ = writeln!(
-                out,
-                "travel (limit {:.1} mm, relative displacement at the position sensors): 1 micro-g accelerometer bias {:.2} mm ({} the limit; axis {}, at {:.0} s); 1 micro-g quasi-steady base step {:.2} mm ({} the limit)",
-                limit * 1e3,
-                t.bias.peak * 1e3,
-                verdict(t.bias.peak),
-                ["x", "y", "z"][t.bias.axis],
-                t.bias.at,
-                t.base.peak * 1e3,
-                verdict(t.base.peak)
-            );
-        }
-        Err(e) => {
-            let _ = writeln!(out, "travel: {e}");
-        }
+            "robust stability: NOT ROBUST: the closed loop is unstable at {} (largest real part {re:.3e} 1/s)",
+            a.set.describe(values)
+        ),
+        RobustStability::NotRobust { at: None } => writeln!(
+            out,
+            "robust stability: NOT ROBUST: mu reaches 1 (no sampled exact plant is unstable)"
+        ),
+    };
+}
+
+/// The classical margins, one line per channel.
+fn margin_lines(out: &mut String, a: &Assessment) {
+    if a.margins.is_empty() {
+        return;
     }
     let _ = writeln!(
         out,
-        "transmissibility, base to platform acceleration at the worst of the centre of mass and {} accelerometers (largest singular value, dB; envelope over the stable draws and vertices):",
-        a.sites.len() - 1
+        "classical margins of the nominal loop, broken at each actuator with the others closed:"
     );
-    let worst = a.nominal_worst();
-    let envelope = a.envelope();
-    for f in [0.01, 0.1, 1.0, 10.0] {
-        let n = at(&a.grid, &worst, f);
-        let e = at(&a.grid, &envelope, f);
-        let g = db(goal(f));
-        let judge = |x: Option<f64>| match x {
-            Some(v) if v.is_finite() && db(v) <= g => "meets",
-            Some(_) => "misses",
-            None => "n/a",
+    let names = glimit::export::control_names(a.margins.len() / 2);
+    let factor_db = |g: f64| {
+        if g.is_finite() && g > 0.0 {
+            format!("{:+.1} dB", db(g))
+        } else {
+            String::from("none")
+        }
+    };
+    let or_none = |x: f64, text: String| {
+        if x.is_finite() {
+            text
+        } else {
+            String::from("none")
+        }
+    };
+    for m in &a.margins {
+        let (lo, hi) = m.disk_gains();
+        let disk_gain = if m.disk >= 2.0 - 1e-9 {
+            String::from("any gain")
+        } else {
+            format!("gain {:+.1}/{:+.1} dB", db(lo), db(hi))
         };
         let _ = writeln!(
             out,
-            "  {f:>6} Hz: nominal {} ({}), envelope {} ({}), goal {g:6.1}, open loop {}",
-            db_text(n),
-            judge(n),
-            db_text(e),
-            judge(e),
-            db_text(at(&a.grid, &a.open, f)),
+            "  {:<5} gain margin {} / {}, phase margin {}, delay margin {}, disk margin {:.3} ({disk_gain}, phase {:.1} deg)",
+            names.get(m.channel).map_or("?", |s| s.as_str()),
+            factor_db(m.gain_up.0),
+            factor_db(m.gain_down.0),
+            or_none(
+                m.phase.0,
+                format!("{:.1} deg at {:.4} Hz", m.phase.0, m.phase.1)
+            ),
+            or_none(m.delay, format!("{:.3} s", m.delay)),
+            m.disk,
+            m.disk_phase_deg()
         );
     }
-    let peak = |cl: &SiteResponse, values: &[f64]| {
-        refine_peak(&a.grid, values, &|f| {
-            cl.at(f).map(|v| v.into_iter().fold(0.0, f64::max))
-        })
+}
+
+/// The travel line.
+fn travel_line(out: &mut String, r: &Robustness) {
+    let within = |ok: bool| if ok { "within" } else { "EXCEEDS" };
+    let _ = match &r.travel {
+        Ok(t) => writeln!(
+            out,
+            "travel (limit {:.1} mm, relative displacement at the position sensors): 1 micro-g accelerometer bias {:.2} mm ({} the limit; axis {}, at {:.0} s); 1 micro-g quasi-steady base step {:.2} mm ({} the limit)",
+            t.limit * 1e3,
+            t.bias * 1e3,
+            within(t.bias_within),
+            ["x", "y", "z"][t.bias_axis],
+            t.bias_at,
+            t.base * 1e3,
+            within(t.base_within)
+        ),
+        Err(e) => writeln!(out, "travel: {e}"),
     };
-    let sites = glimit::analysis::freq::sites(config);
-    let open_cl =
-        Controller::design(nominal, &a.gains, Loops::OFF).map(|k| ClosedLoop::new(nominal, &k));
-    let closed_cl = ClosedLoop::new(nominal, &a.controller);
-    let mut parts = Vec::new();
-    // A curve that is zero everywhere (no umbilical couples the base) has no peak.
-    let text = |what: &str, p: Option<(f64, f64)>| match p {
-        Some((f, v)) if v > 0.0 => {
-            format!("{what} {} dB at {f:.4} Hz", db_text(Some(v)).trim())
-        }
-        _ => format!("{what}: no transmission"),
-    };
-    if let Ok(open_cl) = open_cl {
-        parts.push(text(
-            "open loop",
-            peak(&SiteResponse::new(&open_cl, &sites), &a.open),
-        ));
-    }
-    parts.push(text(
-        "closed loop",
-        peak(&SiteResponse::new(&closed_cl, &sites), &worst),
-    ));
-    let _ = writeln!(out, "peaks (worst site): {}", parts.join("; "));
-    let (hz, excess) = worst_excess(&a.grid, &worst);
-    if excess.is_finite() {
+}
+
+/// The transmissibility table, the peaks and the nominal margin.
+fn transmissibility_lines(out: &mut String, r: &Robustness) {
+    let _ = writeln!(
+        out,
+        "transmissibility, base to platform acceleration at the worst of the centre of mass and {} accelerometers (largest singular value, dB; envelope over the stable draws and vertices):",
+        r.assessment.sites.len() - 1
+    );
+    for d in &r.decades {
         let _ = writeln!(
             out,
-            "nominal margin to the goal, 0.01-10 Hz: {:.1} dB (closest at {hz:.4} Hz)",
-            -excess
+            "  {:>6} Hz: nominal {} ({}), envelope {} ({}), goal {:6.1}, open loop {}",
+            d.hz,
+            db_text(d.nominal),
+            d.nominal_judgement.name(),
+            db_text(d.envelope),
+            d.envelope_judgement.name(),
+            d.goal_db,
+            db_text(d.open),
         );
     }
-    let _ = writeln!(out, "{}", verdict_line(a));
-    out
+    let text = |what: &str, p: &Peak| match *p {
+        Peak::At { hz, value } => {
+            format!("{what} {} dB at {hz:.4} Hz", db_text(Some(value)).trim())
+        }
+        Peak::NoTransmission => format!("{what}: no transmission"),
+    };
+    let mut parts = Vec::new();
+    if let Some(p) = &r.open_peak {
+        parts.push(text("open loop", p));
+    }
+    parts.push(text("closed loop", &r.closed_peak));
+    let _ = writeln!(out, "peaks (worst site): {}", parts.join("; "));
+    if let Some(m) = r.nominal_margin {
+        let _ = writeln!(
+            out,
+            "nominal margin to the goal, 0.01-10 Hz: {:.1} dB (closest at {:.4} Hz)",
+            m.margin_db, m.hz
+        );
+    }
 }

@@ -16,14 +16,13 @@ pub mod noise;
 mod plot;
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use glimit::analysis::cases::{Case, Comparison, run};
-use glimit::analysis::control::{ClosedLoop, Controller, Gains, Loops};
+use glimit::analysis::cases::{Case, Comparison};
+use glimit::analysis::control::{ClosedLoop, Controller, Loops};
 use glimit::analysis::freq::{Point, db, goal, log_grid, response, transmissibility};
-use glimit::analysis::robust::{Assessment, Ranges, UncertaintySet};
-use glimit::truth::TruthModel;
-use glimit::{Matrices, Reference};
+use glimit::analysis::report::Report;
+use glimit::analysis::robust::Assessment;
 use nalgebra::{Complex, Vector3};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -35,32 +34,70 @@ use plot::{
 
 pub(crate) type Error = Box<dyn std::error::Error>;
 
-/// Everything the analysis needs of one spec.
-pub struct Analysis {
-    pub matrices: Matrices,
-    pub truth: TruthModel,
-    /// The controller and where it comes from (the design, or `[control]`).
-    pub chosen: crate::robust::Chosen,
-    /// The declared uncertainty set's ranges.
-    pub ranges: Ranges,
+/// Why the files of a report could not be written.
+pub enum WriteError {
+    /// This output (a file, or the directory for a file it names in the message) cannot
+    /// be written.
+    Output(PathBuf, Box<dyn std::error::Error>),
+    /// The model cannot be exported (non-finite matrices).
+    Export(glimit::export::ExportError),
 }
 
-/// Runs one case and writes its CSV, SVG and PNG into `dir`.
-pub fn case(a: &Analysis, c: Case, dir: &Path) -> Result<Comparison, Error> {
-    let cmp = run(&a.matrices, &a.truth, &a.chosen.gains, c)?;
+/// Writes every file of `report` into `dir`: `model.json` and `model.m` (`report`), each
+/// case's files, the frequency files and `controller.json` (with robustness), the residual
+/// and sampled files, then `report.json` and `summary.txt` (`summary`, the printed text).
+pub fn write_all(
+    report: &Report,
+    meta: &glimit::export::Meta,
+    summary: &str,
+    dir: &Path,
+) -> Result<(), WriteError> {
+    let named = |path: PathBuf, text: String| {
+        std::fs::write(&path, text).map_err(|e| WriteError::Output(path, Box::new(e)))
+    };
+    // Plot and CSV errors name the directory; anything else is not an output error.
+    let in_dir = |e: Error| WriteError::Output(dir.to_path_buf(), e);
+    if report.modes.is_some() {
+        let json =
+            glimit::export::json_with_meta(&report.matrices, meta).map_err(WriteError::Export)?;
+        named(dir.join("model.json"), json + "\n")?;
+        let m = glimit::export::matlab_matrices(&report.matrices, &report.name);
+        named(dir.join("model.m"), m)?;
+    }
+    for c in &report.cases {
+        write_case(&c.comparison, report.matrices.module_count(), dir).map_err(in_dir)?;
+    }
+    if let Some(r) = &report.robustness {
+        freq(report, &r.assessment, dir).map_err(in_dir)?;
+        let json = glimit::export::controller_json(&r.assessment, &report.name);
+        named(dir.join("controller.json"), json + "\n")?;
+    }
+    if let Some(r) = &report.residual {
+        noise::write_residual(r, dir).map_err(in_dir)?;
+    }
+    if let Some(s) = &report.sampled {
+        noise::write_sampled(s, dir).map_err(in_dir)?;
+    }
+    let json = serde_json::to_string_pretty(&report.to_json()).unwrap_or_default();
+    named(dir.join("report.json"), json + "\n")?;
+    named(dir.join("summary.txt"), summary.to_string())
+}
+
+/// Writes one case's CSV, SVG and PNG into `dir`.
+pub fn write_case(cmp: &Comparison, module_count: usize, dir: &Path) -> Result<(), Error> {
     // The sensor outputs y_s = [dP; A] (4N): names and SI units, from the contract.
-    let signals = glimit::contract::sensor_outputs(a.matrices.module_count());
-    let stem = format!("case{}", c.number());
-    std::fs::write(dir.join(format!("{stem}.csv")), case_csv(&cmp, &signals))?;
+    let signals = glimit::contract::sensor_outputs(module_count);
+    let stem = format!("case{}", cmp.case.number());
+    std::fs::write(dir.join(format!("{stem}.csv")), case_csv(cmp, &signals))?;
     plot::write(
         &CaseFigure {
-            cmp: &cmp,
+            cmp,
             signals: &signals,
         },
         dir,
         &stem,
     )?;
-    Ok(cmp)
+    Ok(())
 }
 
 /// A time in plain decimal, without the float noise of `k h` (`0.35`, not
@@ -423,14 +460,12 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 /// The transmissibility of the robustness assessment (open loop, nominal closed loop at every
 /// site, the Monte Carlo envelope, the goal), the Bode plots per axis at the centre of mass,
 /// mu, and the direct force response, as CSV, SVG and PNG.
-pub fn freq(a: &Analysis, r: &Assessment, dir: &Path) -> Result<(), Error> {
+pub fn freq(report: &Report, r: &Assessment, dir: &Path) -> Result<(), Error> {
+    let (matrices, gains) = (&report.matrices, &report.controller.gains);
     // The centre of mass is the assessment's first site.
     let cm = r.sites.first().map_or_else(Vector3::zeros, |s| s.r);
-    let closed = ClosedLoop::new(&a.matrices, &r.controller);
-    let open = ClosedLoop::new(
-        &a.matrices,
-        &Controller::design(&a.matrices, &a.chosen.gains, Loops::OFF)?,
-    );
+    let closed = ClosedLoop::new(matrices, &r.controller);
+    let open = ClosedLoop::new(matrices, &Controller::design(matrices, gains, Loops::OFF)?);
     let nominal = at_cm(&closed, &cm, &r.grid);
     let open_cm = at_cm(&open, &cm, &r.grid);
     let (worst, envelope) = (r.nominal_worst(), r.envelope());
@@ -472,10 +507,7 @@ pub fn freq(a: &Analysis, r: &Assessment, dir: &Path) -> Result<(), Error> {
     )?;
     let grid = log_grid(HZ.0, HZ.1, 25);
     let direct = |loops| -> Result<Vec<(f64, f64)>, Error> {
-        let cl = ClosedLoop::new(
-            &a.matrices,
-            &Controller::design(&a.matrices, &a.chosen.gains, loops)?,
-        );
+        let cl = ClosedLoop::new(matrices, &Controller::design(matrices, gains, loops)?);
         Ok(transmissibility(&cl, &grid)
             .into_iter()
             .map(|p: Point| (p.hz, p.direct_max_sv))
@@ -890,49 +922,6 @@ where
         x += tw as i32 + s.px(30);
     }
     Ok(())
-}
-
-/// Loads a spec for the analysis: the model, the truth model, and the controller (the design
-/// over the declared set, or `[control]`).
-/// With `loops_open`, only the open-loop case is to run: no controller is designed.
-pub fn analysis(
-    spec: &glimit::spec::Spec,
-    reference: &Reference,
-    loops_open: bool,
-) -> Result<Analysis, Error> {
-    let config = reference.config();
-    let ranges = Ranges::from_spec(spec);
-    let chosen = if loops_open {
-        crate::robust::Chosen {
-            gains: Gains::default(),
-            source: None,
-        }
-    } else {
-        crate::robust::controller(spec, config, &ranges)?
-    };
-    Ok(Analysis {
-        matrices: Matrices::from_reference(reference),
-        truth: TruthModel::new(config.clone())?,
-        chosen,
-        ranges,
-    })
-}
-
-/// The robustness assessment of the analysis' controller.
-pub fn assessment(
-    a: &Analysis,
-    config: &glimit::Config,
-    draws: usize,
-    seed: u64,
-) -> Result<Assessment, Error> {
-    let set = UncertaintySet::new(a.ranges, config.umbilical_count(), config.module_count());
-    Ok(glimit::analysis::robust::assess(
-        config,
-        &set,
-        &a.chosen.gains,
-        draws,
-        seed,
-    )?)
 }
 
 #[cfg(test)]

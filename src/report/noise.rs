@@ -1,6 +1,6 @@
-//! The residual acceleration (`glimit_runtime::analysis::noise`) and the sampled-data loop
-//! (`glimit_runtime::analysis::sampled`) of the analysis' controller: their summary lines
-//! and their files, `residual.csv`/`.svg`/`.png` and `sampled.csv`/`.svg`/`.png`.
+//! The residual acceleration and the sampled-data loop of the report
+//! ([`ResidualAcceleration`], [`SampledLoop`]) as text and files: their summary lines,
+//! `residual.csv`/`.svg`/`.png` and `sampled.csv`/`.svg`/`.png`.
 //!
 //! Neither part stops the report: a part that cannot be computed (an unstable closed loop,
 //! a sample rate too slow to discretize) says why on its line and writes no file.
@@ -8,20 +8,14 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use glimit::analysis::control::{ClosedLoop, Controller};
-use glimit::analysis::eigen::eigenvalues;
-use glimit::analysis::freq::{db, refined_grid, resonances};
-use glimit::analysis::noise::{
-    BAND_RANGE, NoiseError, NoiseModel, Requirement, Residual, Source, residual,
+use glimit::analysis::freq::db;
+use glimit::analysis::noise::{BAND_RANGE, Residual, Source};
+use glimit::analysis::report::{
+    RateSkip, ResidualAcceleration, SAMPLED_LO_HZ, SampledLoop, UNRESOLVED,
 };
+use glimit::analysis::robust::Points;
 use glimit::analysis::robust::travel::MICRO_G;
-use glimit::analysis::robust::{Points, UncertaintySet};
-use glimit::analysis::sampled::{
-    Comparison, DiscreteLoop, RateSearch, SampledError, Sampling, Stability, compare,
-    slowest_robust_rate,
-};
-use glimit::spec::Spec;
-use glimit::{Config, Matrices};
+use glimit::analysis::sampled::Comparison;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -30,84 +24,6 @@ use super::plot::{self, Curve, Entry, Figure, FreqAxis, FreqPanel, Scale, colour
 
 /// The axes' names.
 const AXES: [&str; 3] = ["x", "y", "z"];
-
-/// The lowest rate the slowest-robust-rate search probes (Hz).
-pub const RATE_FLOOR_HZ: f64 = 1.0;
-
-/// The top of the rate search (Hz), unless the configured rate is higher: ten times the
-/// default 2 kHz.
-pub const RATE_TOP_HZ: f64 = 20_000.0;
-
-/// Points per decade of the sampled comparison's grid (before the points added around each
-/// lightly damped mode).
-const SAMPLED_POINTS_PER_DECADE: usize = 20;
-
-/// The lowest frequency of the sampled comparison (Hz), as the other frequency plots.
-const SAMPLED_LO_HZ: f64 = 1e-3;
-
-/// The residual acceleration of one controller, or why there is none.
-pub struct ResidualPart {
-    /// The noise model (the spec's `[noise]` over the assumed defaults).
-    pub noise: NoiseModel,
-    /// The requirement.
-    pub requirement: Requirement,
-    /// Whether the requirement is the spec's own (`noise.requirement`) rather than the ISS
-    /// curve.
-    pub custom: bool,
-    /// The travel limit the bias travel is compared with (m).
-    pub travel_limit: f64,
-    /// The residual.
-    pub result: Result<Residual, NoiseError>,
-}
-
-/// The residual acceleration of the loop `k` around `m`, with the spec's noise figures.
-pub fn residual_part(
-    spec: &Spec,
-    config: &Config,
-    m: &Matrices,
-    k: &Controller,
-    travel_limit: f64,
-) -> ResidualPart {
-    let custom = spec.custom_requirement();
-    let (noise, requirement) = match (spec.noise_model(), spec.requirement()) {
-        (Ok(n), Ok(r)) => (n, r),
-        (Err(e), _) | (_, Err(e)) => {
-            return ResidualPart {
-                noise: NoiseModel::default(),
-                requirement: Requirement::iss(),
-                custom,
-                travel_limit,
-                result: Err(e),
-            };
-        }
-    };
-    // Finite figures can still overflow (a0^2 beyond f64), and a band's integral does not
-    // show it (a NaN integrand counts zero): no verdict unless every PSD sample is finite.
-    let result = residual(config, m, k, &noise, &requirement, BAND_RANGE).and_then(|r| {
-        let finite = r.sites.iter().all(|s| {
-            s.psd
-                .iter()
-                .chain(s.band_rms.iter())
-                .flatten()
-                .flatten()
-                .all(|x| x.is_finite())
-        }) && r.bias_travel.is_finite();
-        if finite {
-            Ok(r)
-        } else {
-            Err(NoiseError::Shape(String::from(
-                "the residual is not finite: the noise figures overflow f64 arithmetic",
-            )))
-        }
-    });
-    ResidualPart {
-        noise,
-        requirement,
-        custom,
-        travel_limit,
-        result,
-    }
-}
 
 /// `1.6`, `0.43`, `0.0125`, `12.5`: three significant digits, no trailing zeros (`2.50e-7`
 /// below 0.001, `1.00e9` from 1e7).
@@ -137,120 +53,118 @@ fn micro_g(x: f64) -> String {
     }
 }
 
-impl ResidualPart {
-    /// The requirement's name in the summary.
-    fn requirement_name(&self) -> String {
-        if self.custom {
-            format!(
-                "the [noise] requirement ({} points, {} - {} Hz)",
-                self.requirement.points().len(),
-                short(self.requirement.points()[0].0),
-                short(self.requirement.points()[self.requirement.points().len() - 1].0)
-            )
-        } else {
-            String::from("the ISS requirement")
-        }
+/// The requirement's name in the summary.
+fn requirement_name(part: &ResidualAcceleration) -> String {
+    if part.custom {
+        format!(
+            "the [noise] requirement ({} points, {} - {} Hz)",
+            part.requirement.points().len(),
+            short(part.requirement.points()[0].0),
+            short(part.requirement.points()[part.requirement.points().len() - 1].0)
+        )
+    } else {
+        String::from("the ISS requirement")
     }
+}
 
-    /// The summary lines: the assumed figures, the verdict with the largest contributor, and
-    /// the bias travel.
-    pub fn summary(&self) -> String {
-        let mut out = String::new();
-        let _ = writeln!(
-            out,
-            "residual acceleration, noise figures (the TM gives none; [noise] overrides): {}",
-            self.noise.describe().join("; ")
-        );
-        let requirement = if self.custom {
-            self.requirement_name()
-        } else {
-            String::from(
-                "the ISS requirement, one-third-octave band RMS at most 1.6 micro-g from 0.01 to 0.1 Hz and f x 16 micro-g from 0.1 to 100 Hz",
-            )
-        };
-        let _ = writeln!(
-            out,
-            "residual acceleration requirement: {requirement}; judged at the centre of mass and every accelerometer, per axis"
-        );
-        let r = match &self.result {
-            Ok(r) => r,
-            Err(e) => {
-                let _ = writeln!(out, "residual acceleration: not computed: {e}");
-                return out;
-            }
-        };
-        let name = self.requirement_name();
-        match r.verdict() {
-            None => {
-                let _ = writeln!(
-                    out,
-                    "residual acceleration: no band of {} - {} Hz has a requirement; nothing judged",
-                    short(BAND_RANGE[0]),
-                    short(BAND_RANGE[1])
-                );
-            }
-            Some(v) => {
-                let site = &r.sites[v.site].site.name;
-                let margin = if v.margin_db.is_finite() {
-                    format!("margin {:.1} dB", v.margin_db)
-                } else {
-                    String::from("margin unbounded: no residual at all")
-                };
+/// The summary lines: the assumed figures, the verdict with the largest contributor, and
+/// the bias travel.
+pub fn residual_summary(part: &ResidualAcceleration) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "residual acceleration, noise figures (the TM gives none; [noise] overrides): {}",
+        part.noise.describe().join("; ")
+    );
+    let requirement = if part.custom {
+        requirement_name(part)
+    } else {
+        String::from(
+            "the ISS requirement, one-third-octave band RMS at most 1.6 micro-g from 0.01 to 0.1 Hz and f x 16 micro-g from 0.1 to 100 Hz",
+        )
+    };
+    let _ = writeln!(
+        out,
+        "residual acceleration requirement: {requirement}; judged at the centre of mass and every accelerometer, per axis"
+    );
+    let r = match &part.result {
+        Ok(r) => r,
+        Err(e) => {
+            let _ = writeln!(out, "residual acceleration: not computed: {e}");
+            return out;
+        }
+    };
+    let name = requirement_name(part);
+    match r.verdict() {
+        None => {
+            let _ = writeln!(
+                out,
+                "residual acceleration: no band of {} - {} Hz has a requirement; nothing judged",
+                short(BAND_RANGE[0]),
+                short(BAND_RANGE[1])
+            );
+        }
+        Some(v) => {
+            let site = &r.sites[v.site].site.name;
+            let margin = if v.margin_db.is_finite() {
+                format!("margin {:.1} dB", v.margin_db)
+            } else {
+                String::from("margin unbounded: no residual at all")
+            };
+            let _ = write!(
+                out,
+                "residual acceleration: {} {name} (worst band {} Hz, {site} {}: {} micro-g RMS against {} micro-g, {margin})",
+                if v.meets { "MEETS" } else { "EXCEEDS" },
+                short(v.band.centre_hz),
+                AXES[v.axis],
+                micro_g(v.rms),
+                micro_g(v.limit),
+            );
+            if v.rms > 0.0 {
                 let _ = write!(
                     out,
-                    "residual acceleration: {} {name} (worst band {} Hz, {site} {}: {} micro-g RMS against {} micro-g, {margin})",
-                    if v.meets { "MEETS" } else { "EXCEEDS" },
-                    short(v.band.centre_hz),
-                    AXES[v.axis],
-                    micro_g(v.rms),
-                    micro_g(v.limit),
+                    "; largest contributor there: {} ({:.0} % of the band's mean square)",
+                    v.dominant.name(),
+                    100.0 * v.dominant_share
                 );
-                if v.rms > 0.0 {
-                    let _ = write!(
-                        out,
-                        "; largest contributor there: {} ({:.0} % of the band's mean square)",
-                        v.dominant.name(),
-                        100.0 * v.dominant_share
-                    );
-                }
-                out.push('\n');
             }
+            out.push('\n');
         }
-        let _ = writeln!(
-            out,
-            "residual accelerometer bias {} micro-g: {:.2} mm of travel at the position sensors ({} the {:.1} mm limit)",
-            short(self.noise.accelerometer_bias / MICRO_G),
-            r.bias_travel * 1e3,
-            if r.bias_travel <= self.travel_limit {
-                "within"
-            } else {
-                "EXCEEDS"
-            },
-            self.travel_limit * 1e3
-        );
-        out
     }
+    let _ = writeln!(
+        out,
+        "residual accelerometer bias {} micro-g: {:.2} mm of travel at the position sensors ({} the {:.1} mm limit)",
+        short(part.noise.accelerometer_bias / MICRO_G),
+        r.bias_travel * 1e3,
+        if r.bias_travel <= part.travel_limit {
+            "within"
+        } else {
+            "EXCEEDS"
+        },
+        part.travel_limit * 1e3
+    );
+    out
+}
 
-    /// Writes `residual.csv`, `.svg` and `.png` (or removes stale ones when there is no
-    /// residual).
-    pub fn write(&self, dir: &Path) -> Result<(), Error> {
-        let Ok(r) = &self.result else {
-            for ext in ["csv", "svg", "png"] {
-                std::fs::remove_file(dir.join(format!("residual.{ext}"))).ok();
-            }
-            return Ok(());
-        };
-        std::fs::write(dir.join("residual.csv"), residual_csv(r))?;
-        plot::write(
-            &ResidualFigure {
-                r,
-                name: self.requirement_name(),
-            },
-            dir,
-            "residual",
-        )?;
-        Ok(())
-    }
+/// Writes `residual.csv`, `.svg` and `.png` (or removes stale ones when there is no
+/// residual).
+pub fn write_residual(part: &ResidualAcceleration, dir: &Path) -> Result<(), Error> {
+    let Ok(r) = &part.result else {
+        for ext in ["csv", "svg", "png"] {
+            std::fs::remove_file(dir.join(format!("residual.{ext}"))).ok();
+        }
+        return Ok(());
+    };
+    std::fs::write(dir.join("residual.csv"), residual_csv(r))?;
+    plot::write(
+        &ResidualFigure {
+            r,
+            name: requirement_name(part),
+        },
+        dir,
+        "residual",
+    )?;
+    Ok(())
 }
 
 /// A column name: lower case, spaces and dashes as underscores.
@@ -392,109 +306,6 @@ impl Figure for ResidualFigure<'_> {
     }
 }
 
-/// The sampled-data loop of one controller.
-pub struct SampledPart {
-    /// The sampling (the spec's `[control]` keys over the defaults).
-    pub sampling: Sampling,
-    /// The nominal discrete loop's stability.
-    pub stability: Result<Stability, SampledError>,
-    /// The comparison with the continuous loop (when the discrete loop is stable).
-    pub comparison: Option<Result<Comparison, SampledError>>,
-    /// The slowest rate stable over the set, when searched.
-    pub rate: Option<Result<RateSearch, SampledError>>,
-    /// Why the search was not run, when it was asked for and is pointless.
-    pub skipped: Option<String>,
-    /// The search's range (Hz).
-    pub range: [f64; 2],
-}
-
-/// What the rate search is to do.
-pub enum Search<'a> {
-    /// No search (`glimit freq`).
-    No,
-    /// Search over this set.
-    Over(&'a UncertaintySet),
-    /// Asked for, but pointless: why.
-    Skip(String),
-}
-
-/// The rate search of `glimit report` for an assessment: over its set, unless the continuous
-/// loop is already unstable at the nominal plant or at a vertex (sampling fast only tends to
-/// the continuous loop, so no rate would keep every vertex stable, and the search would
-/// climb to its top probing the whole set at every step).
-pub fn search_for(a: &glimit::analysis::robust::Assessment) -> Search<'_> {
-    if a.nominal_abscissa >= 0.0 || a.nominal_abscissa.is_nan() {
-        return Search::Skip(String::from(
-            "the continuous nominal closed loop is unstable",
-        ));
-    }
-    match &a.vertices {
-        Some(v) if v.stable < v.count => Search::Skip(format!(
-            "{} of the {} vertices are unstable in continuous time, which sampling faster only approaches",
-            v.count - v.stable,
-            v.count
-        )),
-        _ => Search::Over(&a.set),
-    }
-}
-
-/// The sampled loop of `k` around `m` (Tustin prewarped at `prewarp_hz`, the acceleration
-/// bandwidth, capped at a quarter of each rate), compared with the continuous one; with
-/// [`Search::Over`], the slowest rate at which every plant of the set stays stable.
-pub fn sampled_part(
-    config: &Config,
-    m: &Matrices,
-    k: &Controller,
-    sampling: Sampling,
-    prewarp_hz: f64,
-    search: Search<'_>,
-) -> SampledPart {
-    let stability = DiscreteLoop::of_model(config, m, k, &sampling).and_then(|dl| dl.stability());
-    let comparison = match &stability {
-        Ok(st) if st.stable() => {
-            let grid = eigenvalues(&ClosedLoop::new(m, k).a)
-                .map(|eig| {
-                    refined_grid(
-                        SAMPLED_LO_HZ,
-                        0.999 * sampling.nyquist_hz(),
-                        SAMPLED_POINTS_PER_DECADE,
-                        &resonances(&eig),
-                    )
-                })
-                .map_err(SampledError::from);
-            Some(grid.and_then(|grid| compare(config, m, k, &sampling, &grid)))
-        }
-        _ => None,
-    };
-    let range = [RATE_FLOOR_HZ, sampling.sample_hz.max(RATE_TOP_HZ)];
-    // The search probes other rates: Tustin prewarped at the acceleration bandwidth itself,
-    // capped at a quarter of each rate (not at the configured rate's cap).
-    let unprewarped = Sampling {
-        prewarp_hz: Some(prewarp_hz),
-        ..sampling
-    };
-    let (rate, skipped) = match search {
-        Search::No => (None, None),
-        Search::Skip(why) => (None, Some(why)),
-        Search::Over(set) => (
-            Some(slowest_robust_rate(config, set, k, &unprewarped, range)),
-            None,
-        ),
-    };
-    SampledPart {
-        sampling,
-        stability,
-        comparison,
-        rate,
-        skipped,
-        range,
-    }
-}
-
-/// How close to 1 a largest eigenvalue modulus is beyond the resolution of a 40-odd-state
-/// eigenvalue problem (a slow pole at a very fast rate: `e^(lambda T)` within rounding of 1).
-const UNRESOLVED: f64 = 1e-9;
-
 /// A largest eigenvalue modulus: 8 decimals near 1 (`1 - 3.20e-12` closer than that), else
 /// 4 significant digits.
 fn modulus_text(m: f64) -> String {
@@ -511,144 +322,150 @@ fn modulus_text(m: f64) -> String {
     }
 }
 
-impl SampledPart {
-    /// How the loop is sampled, in words.
-    fn setup(&self) -> String {
-        let s = &self.sampling;
-        format!(
-            "{} Hz, {} sample{} of delay, actuator lag {}, Tustin prewarped at {} Hz",
-            short(s.sample_hz),
-            s.delay_samples,
-            if s.delay_samples == 1 { "" } else { "s" },
-            s.actuator_hz
-                .map_or(String::from("none"), |f| format!("{} Hz", short(f))),
-            short(s.prewarp_hz.unwrap_or(f64::NAN)),
-        )
-    }
+/// How the loop is sampled, in words.
+fn setup(part: &SampledLoop) -> String {
+    let s = &part.sampling;
+    format!(
+        "{} Hz, {} sample{} of delay, actuator lag {}, Tustin prewarped at {} Hz",
+        short(s.sample_hz),
+        s.delay_samples,
+        if s.delay_samples == 1 { "" } else { "s" },
+        s.actuator_hz
+            .map_or(String::from("none"), |f| format!("{} Hz", short(f))),
+        short(s.prewarp_hz.unwrap_or(f64::NAN)),
+    )
+}
 
-    /// The summary line.
-    pub fn summary(&self) -> String {
-        let mut out = format!("sampled loop: {}: ", self.setup());
-        match &self.stability {
-            Err(e) => {
-                let _ = write!(out, "not computed: {e}");
-            }
-            Ok(st) => {
+/// The summary line.
+pub fn sampled_summary(part: &SampledLoop) -> String {
+    let mut out = format!("sampled loop: {}: ", setup(part));
+    match &part.stability {
+        Err(e) => {
+            let _ = write!(out, "not computed: {e}");
+        }
+        Ok(st) => {
+            let _ = write!(
+                out,
+                "{} (largest |z| {})",
+                if st.stable() { "STABLE" } else { "UNSTABLE" },
+                modulus_text(st.max_modulus)
+            );
+            if part.stability_resolved() == Some(false) {
                 let _ = write!(
                     out,
-                    "{} (largest |z| {})",
-                    if st.stable() { "STABLE" } else { "UNSTABLE" },
-                    modulus_text(st.max_modulus)
+                    " (within {UNRESOLVED:e} of the unit circle, the eigenvalues' rounding at this rate: the verdict is not resolved)"
                 );
-                if (st.max_modulus - 1.0).abs() < UNRESOLVED {
-                    let _ = write!(
-                        out,
-                        " (within {UNRESOLVED:e} of the unit circle, the eigenvalues' rounding at this rate: the verdict is not resolved)"
-                    );
-                }
             }
         }
-        match &self.comparison {
-            Some(Ok(c)) => {
-                let (diff, hz) = c.worst_below_tenth;
-                if hz.is_nan() {
-                    let _ = write!(
-                        out,
-                        "; no frequency of the comparison lies below fs/10 = {} Hz",
-                        short(0.1 * self.sampling.sample_hz)
-                    );
-                } else {
-                    let _ = write!(
-                        out,
-                        "; within {diff:.2} dB of the continuous loop below fs/10 = {} Hz (largest difference at {} Hz)",
-                        short(0.1 * self.sampling.sample_hz),
-                        short(hz)
-                    );
-                }
-            }
-            Some(Err(e)) => {
-                let _ = write!(out, "; no comparison with the continuous loop: {e}");
-            }
-            None => {}
-        }
-        match &self.rate {
-            Some(Ok(r)) => {
-                let over = match r.points {
-                    Points::Vertices => {
-                        format!("over the nominal plant and {} vertices", r.plants - 1)
-                    }
-                    Points::MonteCarlo { seed } => format!(
-                        "over the nominal plant and {} Monte Carlo draws, seed {seed:#x}",
-                        r.plants - 1
-                    ),
-                };
-                // The answer's margin, when rounding could have decided it.
-                let (worst, _) = &r.stable_worst;
-                let unresolved = if (worst - 1.0).abs() < UNRESOLVED {
-                    format!(
-                        "; largest |z| there {}, within {UNRESOLVED:e} of the unit circle: not resolved",
-                        modulus_text(*worst)
-                    )
-                } else {
-                    String::new()
-                };
-                match r.unstable_hz {
-                    Some(lo) => {
-                        let _ = write!(
-                            out,
-                            "; slowest robust rate {} Hz ({over}; unstable at {} Hz; the nominal plant alone {} Hz{unresolved})",
-                            short(r.stable_hz),
-                            short(lo),
-                            short(r.nominal_hz)
-                        );
-                    }
-                    None => {
-                        let _ = write!(
-                            out,
-                            "; robustly stable at every rate searched, down to {} Hz ({over}{unresolved})",
-                            short(r.stable_hz)
-                        );
-                    }
-                }
-            }
-            Some(Err(e)) => {
+    }
+    match &part.comparison {
+        Some(Ok(c)) => {
+            let (diff, hz) = c.worst_below_tenth;
+            if hz.is_nan() {
                 let _ = write!(
                     out,
-                    "; slowest robust rate not found in {} - {} Hz: {e}",
-                    short(self.range[0]),
-                    short(self.range[1])
+                    "; no frequency of the comparison lies below fs/10 = {} Hz",
+                    short(0.1 * part.sampling.sample_hz)
+                );
+            } else {
+                let _ = write!(
+                    out,
+                    "; within {diff:.2} dB of the continuous loop below fs/10 = {} Hz (largest difference at {} Hz)",
+                    short(0.1 * part.sampling.sample_hz),
+                    short(hz)
                 );
             }
-            None => {}
         }
-        if let Some(why) = &self.skipped {
-            let _ = write!(out, "; slowest robust rate not searched: {why}");
+        Some(Err(e)) => {
+            let _ = write!(out, "; no comparison with the continuous loop: {e}");
         }
-        out.push('\n');
-        out
+        None => {}
     }
-
-    /// Writes `sampled.csv`, `.svg` and `.png` (or removes stale ones when the comparison
-    /// was not made).
-    pub fn write(&self, dir: &Path) -> Result<(), Error> {
-        let Some(Ok(c)) = &self.comparison else {
-            for ext in ["csv", "svg", "png"] {
-                std::fs::remove_file(dir.join(format!("sampled.{ext}"))).ok();
+    match &part.rate {
+        Some(Ok(r)) => {
+            let over = match r.points {
+                Points::Vertices => {
+                    format!("over the nominal plant and {} vertices", r.plants - 1)
+                }
+                Points::MonteCarlo { seed } => format!(
+                    "over the nominal plant and {} Monte Carlo draws, seed {seed:#x}",
+                    r.plants - 1
+                ),
+            };
+            // The answer's margin, when rounding could have decided it.
+            let (worst, _) = &r.stable_worst;
+            let unresolved = if part.rate_resolved() == Some(false) {
+                format!(
+                    "; largest |z| there {}, within {UNRESOLVED:e} of the unit circle: not resolved",
+                    modulus_text(*worst)
+                )
+            } else {
+                String::new()
+            };
+            match r.unstable_hz {
+                Some(lo) => {
+                    let _ = write!(
+                        out,
+                        "; slowest robust rate {} Hz ({over}; unstable at {} Hz; the nominal plant alone {} Hz{unresolved})",
+                        short(r.stable_hz),
+                        short(lo),
+                        short(r.nominal_hz)
+                    );
+                }
+                None => {
+                    let _ = write!(
+                        out,
+                        "; robustly stable at every rate searched, down to {} Hz ({over}{unresolved})",
+                        short(r.stable_hz)
+                    );
+                }
             }
-            return Ok(());
+        }
+        Some(Err(e)) => {
+            let _ = write!(
+                out,
+                "; slowest robust rate not found in {} - {} Hz: {e}",
+                short(part.range[0]),
+                short(part.range[1])
+            );
+        }
+        None => {}
+    }
+    if let Some(why) = &part.skipped {
+        let why = match why {
+            RateSkip::NominalUnstable => {
+                String::from("the continuous nominal closed loop is unstable")
+            }
+            RateSkip::UnstableVertices { unstable, count } => format!(
+                "{unstable} of the {count} vertices are unstable in continuous time, which sampling faster only approaches"
+            ),
         };
-        std::fs::write(dir.join("sampled.csv"), sampled_csv(c))?;
-        plot::write(
-            &SampledFigure {
-                c,
-                setup: self.setup(),
-                sample_hz: self.sampling.sample_hz,
-            },
-            dir,
-            "sampled",
-        )?;
-        Ok(())
+        let _ = write!(out, "; slowest robust rate not searched: {why}");
     }
+    out.push('\n');
+    out
+}
+
+/// Writes `sampled.csv`, `.svg` and `.png` (or removes stale ones when the comparison
+/// was not made).
+pub fn write_sampled(part: &SampledLoop, dir: &Path) -> Result<(), Error> {
+    let Some(Ok(c)) = &part.comparison else {
+        for ext in ["csv", "svg", "png"] {
+            std::fs::remove_file(dir.join(format!("sampled.{ext}"))).ok();
+        }
+        return Ok(());
+    };
+    std::fs::write(dir.join("sampled.csv"), sampled_csv(c))?;
+    plot::write(
+        &SampledFigure {
+            c,
+            setup: setup(part),
+            sample_hz: part.sampling.sample_hz,
+        },
+        dir,
+        "sampled",
+    )?;
+    Ok(())
 }
 
 /// The largest over sites of each row.

@@ -27,6 +27,8 @@ pub enum Case {
 }
 
 impl Case {
+    /// The three cases, in the TM's order.
+    pub const ALL: [Case; 3] = [Case::DirectForce, Case::BaseSine, Case::InitialDisplacement];
     /// The case numbered as in the TM (1, 2, 3).
     pub fn from_number(n: u32) -> Option<Case> {
         match n {

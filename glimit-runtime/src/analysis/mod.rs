@@ -18,9 +18,13 @@ pub mod freq;
 pub mod modes;
 #[cfg(feature = "std")]
 pub mod noise;
+#[cfg(all(feature = "std", feature = "spec"))]
+pub mod report;
 #[cfg(feature = "std")]
 pub mod robust;
 #[cfg(feature = "std")]
 pub mod sampled;
 #[cfg(feature = "alloc")]
 pub mod simulate;
+#[cfg(feature = "alloc")]
+pub mod stability;

@@ -33,7 +33,7 @@ use alloc::vec::Vec;
 use nalgebra::{Complex, DMatrix};
 
 use crate::analysis::control::Controller;
-use crate::analysis::eigen::{EigenError, eigenvalues, spectral_abscissa};
+use crate::analysis::eigen::{EigenError, eigenvalues};
 use crate::analysis::freq::{Hessenberg, Site, refined_grid, resonances, sites};
 use crate::analysis::robust::travel::{MICRO_G, TravelError, bias_travel};
 use crate::config::Config;
@@ -920,9 +920,9 @@ pub fn residual(
     let site_list = sites(config);
     let nl = NoiseLoop::new(&Plant::from_matrices(m), k, &site_map(&site_list))?;
     let eig = eigenvalues(&nl.a)?;
-    let abscissa = spectral_abscissa(&eig);
-    if abscissa >= 0.0 {
-        return Err(NoiseError::Unstable(abscissa));
+    let stability = crate::analysis::stability::Stability::of(&eig);
+    if !stability.is_stable() {
+        return Err(NoiseError::Unstable(stability.abscissa()));
     }
     let grid = refined_grid(
         first.lo_hz,

@@ -288,3 +288,33 @@ fn finite_or_null(x: f64) -> serde_json::Value {
         serde_json::Value::Null
     }
 }
+
+/// The LFT of `a`'s closed loop over its set, `M(j w)` at every frequency of mu's grid with
+/// glimit's mu bounds, as JSON (`glimit robust --mu-samples`: the input of the independent
+/// AB13MD check, `.ci/ab13md.py`).
+pub fn mu_samples(
+    config: &crate::Config,
+    a: &crate::analysis::robust::Assessment,
+) -> Result<String, alloc::boxed::Box<dyn std::error::Error + Send + Sync>> {
+    use crate::analysis::robust::{Lft, mu, mu_grid};
+    let lft = Lft::new(config, &a.set, &a.controller)?;
+    let mut points = Vec::new();
+    for hz in mu_grid(&lft)? {
+        let Some(m) = lft.m(hz) else { continue };
+        let b = mu::bounds(&m, &lft.blocks, None)?;
+        let part = |f: &dyn Fn(&nalgebra::Complex<f64>) -> f64| -> Vec<Vec<f64>> {
+            m.row_iter().map(|r| r.iter().map(f).collect()).collect()
+        };
+        points.push(serde_json::json!({
+            "hz": hz,
+            "re": part(&|z| z.re),
+            "im": part(&|z| z.im),
+            "upper": b.upper,
+            "lower": b.lower,
+        }));
+    }
+    Ok(serde_json::to_string(&serde_json::json!({
+        "blocks": lft.blocks,
+        "points": points,
+    }))?)
+}

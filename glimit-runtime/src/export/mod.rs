@@ -46,7 +46,9 @@ use crate::analysis::eigen::EigenError;
 use crate::contract;
 
 pub use check::{CHECK_HZ, check_values};
-pub use json::{Meta, controller_json, json, json_matrices, json_with_meta, try_json_matrices};
+pub use json::{
+    Meta, controller_json, json, json_matrices, json_with_meta, mu_samples, try_json_matrices,
+};
 pub use matlab::{matlab, matlab_matrices, matlab_systems};
 pub use npz::npz;
 pub use python::python;

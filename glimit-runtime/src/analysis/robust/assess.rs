@@ -11,6 +11,7 @@ use super::{MuCurve, envelope_grid, mu_curve, mu_grid};
 use crate::analysis::control::{ClosedLoop, Controller, Gains, Loops};
 use crate::analysis::eigen::{eigenvalues, spectral_abscissa};
 use crate::analysis::freq::{Site, SiteResponse, db, goal, resonances, sites};
+use crate::analysis::stability::Stability;
 use crate::config::Config;
 use crate::matrices::Matrices;
 use crate::reference::Reference;
@@ -31,6 +32,10 @@ pub struct Assessment {
     pub nominal_abscissa: f64,
     /// The largest real part of the open loop's (A_p's) eigenvalues (1/s).
     pub open_abscissa: f64,
+    /// The nominal closed loop's stability ([`crate::analysis::stability`]'s rule).
+    pub nominal_stability: Stability,
+    /// The open loop's (A_p's) stability: marginal with rigid-body modes.
+    pub open_stability: Stability,
     /// The LFT's block sizes, in the set's parameter order.
     pub blocks: Vec<usize>,
     /// mu over the set; `None` when the nominal loop is unstable (mu is then meaningless).
@@ -105,7 +110,7 @@ impl Assessment {
     /// Whether the closed loop is robustly stable: nominally stable, mu's upper bound below
     /// 1 everywhere, and every exact plant of the sweeps stable.
     pub fn robustly_stable(&self) -> bool {
-        self.nominal_abscissa < 0.0
+        self.nominal_stability.is_stable()
             && self.mu.as_ref().is_some_and(|m| m.peak_upper < 1.0)
             && self.vertices.as_ref().is_none_or(Sweep::all_stable)
             && self.monte_carlo.all_stable()
@@ -138,14 +143,11 @@ impl Assessment {
     /// The verdict on the g-LIMIT goal.
     pub fn verdict(&self) -> Verdict {
         let (hz, excess) = worst_excess(&self.grid, &self.nominal_worst());
-        if self.nominal_abscissa >= 0.0 || excess > 0.0 {
+        let unstable = !self.nominal_stability.is_stable();
+        if unstable || excess > 0.0 {
             return Verdict::Misses {
                 hz,
-                by_db: if self.nominal_abscissa >= 0.0 {
-                    f64::INFINITY
-                } else {
-                    excess
-                },
+                by_db: if unstable { f64::INFINITY } else { excess },
             };
         }
         if !self.robustly_stable() {
@@ -190,8 +192,9 @@ pub fn assess(
     let eig = eigenvalues(&cl.a).map_err(super::MuCurveError::from)?;
     let open_eig = eigenvalues(&nominal.a).map_err(super::MuCurveError::from)?;
     let nominal_abscissa = spectral_abscissa(&eig);
+    let nominal_stability = Stability::of(&eig);
     let lft = Lft::new(config, set, &controller)?;
-    let mu = if nominal_abscissa < 0.0 {
+    let mu = if nominal_stability.is_stable() {
         Some(mu_curve(&lft, &mu_grid(&lft)?)?)
     } else {
         None
@@ -255,6 +258,8 @@ pub fn assess(
         controller,
         nominal_abscissa,
         open_abscissa: spectral_abscissa(&open_eig),
+        nominal_stability,
+        open_stability: Stability::of(&open_eig),
         blocks: lft.blocks.clone(),
         mu,
         vertices,
@@ -283,9 +288,8 @@ pub fn along_direction(
         let values = set.at(&delta);
         let plant = set.plant(config, &values).ok()?;
         let eig = eigenvalues(&ClosedLoop::new(&plant, controller).a).ok()?;
-        let a = spectral_abscissa(&eig);
-        if a >= 0.0 {
-            return Some((values, a));
+        if !Stability::of(&eig).is_stable() {
+            return Some((values, spectral_abscissa(&eig)));
         }
     }
     None

@@ -14,6 +14,7 @@ use super::set::UncertaintySet;
 use crate::analysis::control::{ClosedLoop, Controller};
 use crate::analysis::eigen::{EigenError, eigenvalues, spectral_abscissa};
 use crate::analysis::freq::{Site, SiteResponse};
+use crate::analysis::stability::Stability;
 use crate::config::Config;
 use crate::error::ModelError;
 
@@ -41,7 +42,7 @@ pub struct Sweep {
     pub points: Points,
     /// How many closed loops were evaluated.
     pub count: usize,
-    /// How many of them are stable (every eigenvalue with a negative real part).
+    /// How many of them are stable ([`crate::analysis::stability`]'s rule).
     pub stable: usize,
     /// The largest real part over every draw (1/s).
     pub worst_abscissa: f64,
@@ -114,8 +115,8 @@ pub fn monte_carlo(set: &UncertaintySet, draws: usize, seed: u64) -> Vec<Vec<f64
         .collect()
 }
 
-/// One point's outcome: the largest real part and, when stable and asked for, the worst
-/// site's transmissibility on the grid.
+/// One point's outcome: the largest real part, whether it is stable, and, when stable and
+/// asked for, the worst site's transmissibility on the grid.
 fn evaluate(
     config: &Config,
     set: &UncertaintySet,
@@ -123,7 +124,7 @@ fn evaluate(
     values: &[f64],
     grid: &[f64],
     sites: &[Site],
-) -> Result<(f64, Vec<f64>), SweepError> {
+) -> Result<(f64, bool, Vec<f64>), SweepError> {
     let plant = set
         .plant(config, values)
         .map_err(|source| SweepError::Model {
@@ -136,12 +137,13 @@ fn evaluate(
         source,
     })?;
     let abscissa = spectral_abscissa(&eig);
-    let t = if abscissa < 0.0 && !grid.is_empty() {
+    let stable = Stability::of(&eig).is_stable();
+    let t = if stable && !grid.is_empty() {
         SiteResponse::new(&cl, sites).worst(grid)
     } else {
         Vec::new()
     };
-    Ok((abscissa, t))
+    Ok((abscissa, stable, t))
 }
 
 /// Closes `controller` around the exact plant at each of `points` (in parallel) and
@@ -155,19 +157,19 @@ pub fn sweep(
     grid: &[f64],
     sites: &[Site],
 ) -> Result<Sweep, SweepError> {
-    let results: Vec<(f64, Vec<f64>)> = points
+    let results: Vec<(f64, bool, Vec<f64>)> = points
         .par_iter()
         .map(|p| evaluate(config, set, controller, p, grid, sites))
         .collect::<Result<_, _>>()?;
     let mut envelope = alloc::vec![0.0f64; if grid.is_empty() { 0 } else { grid.len() }];
     let mut stable = 0;
     let mut worst = (f64::NEG_INFINITY, 0usize);
-    for (i, (abscissa, t)) in results.iter().enumerate() {
+    for (i, (abscissa, is_stable, t)) in results.iter().enumerate() {
         // NaN compares false: a NaN abscissa cannot happen (eigenvalues() rejects it).
         if *abscissa > worst.0 {
             worst = (*abscissa, i);
         }
-        if *abscissa < 0.0 {
+        if *is_stable {
             stable += 1;
             for (e, v) in envelope.iter_mut().zip(t) {
                 *e = e.max(*v);

@@ -132,9 +132,9 @@ impl Steps {
             return Err(TravelError::Shape(cl.a.nrows()));
         }
         let eig = eigenvalues(&cl.a)?;
-        let abscissa = eig.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
-        if abscissa >= 0.0 {
-            return Err(TravelError::Unstable(abscissa));
+        let stability = crate::analysis::stability::Stability::of(&eig);
+        if !stability.is_stable() {
+            return Err(TravelError::Unstable(stability.abscissa()));
         }
         // Ten time constants of the slowest mode, at least 1000 s, at most 10^6 s.
         let slowest = eig.iter().map(|l| -l.re).fold(f64::INFINITY, f64::min);

@@ -1,0 +1,269 @@
+//! The report as a typed result: everything `glimit report` (and `simulate`, `freq`,
+//! `robust`) concludes about one spec, each verdict an enum carrying its evidence.
+//!
+//! [`Report::run`] computes and decides; the command-line tool only renders a [`Report`]
+//! as text, CSV and plots, and [`Report::to_json`] is `report.json`. The sections:
+//!
+//! - the controller and where its gains come from ([`Chosen`]);
+//! - the warnings ([`Warning`]);
+//! - the open-loop modes of A_p;
+//! - the TM's section 5 cases ([`CaseOutcome`], [`CaseVerdict`], [`Settling`]);
+//! - robustness and transmissibility ([`Robustness`]);
+//! - the residual acceleration ([`ResidualAcceleration`]);
+//! - the sampled-data loop and the slowest robust rate ([`SampledLoop`]).
+
+mod cases;
+mod json;
+mod residual;
+mod robustness;
+mod sampled;
+mod warnings;
+
+use alloc::string::String;
+use alloc::vec::Vec;
+
+pub use cases::{CaseOutcome, CaseVerdict, Model, Settling};
+pub use residual::ResidualAcceleration;
+pub use robustness::{
+    DECADES_HZ, DecadeRow, GoalMargin, Judgement, Peak, RobustStability, Robustness, TravelVerdict,
+};
+pub use sampled::{
+    RATE_FLOOR_HZ, RATE_TOP_HZ, RateSkip, SAMPLED_LO_HZ, SampledLoop, Search, UNRESOLVED,
+};
+pub use warnings::{CONDITION_WARNING, Warning, warnings};
+
+use crate::analysis::cases::{Case, RunError, run};
+use crate::analysis::control::Gains;
+use crate::analysis::modes::{Mode, ModesError};
+use crate::analysis::robust::{DesignError, Ranges, UncertaintySet, assess};
+use crate::error::ModelError;
+use crate::matrices::Matrices;
+use crate::reference::Reference;
+use crate::spec::{GainSource, Spec};
+use crate::truth::TruthModel;
+
+/// Which parts of the analysis a command runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Parts {
+    /// `glimit report`: the modes, the three cases, robustness, the residual acceleration,
+    /// the sampled loop and the slowest robust rate.
+    Report,
+    /// `glimit simulate --case N`: one case (case 1 runs with the loops open: no design).
+    Case(Case),
+    /// `glimit freq`: robustness and transmissibility, and the sampled loop (no search).
+    Freq,
+    /// `glimit robust`: robustness alone.
+    Robust,
+}
+
+/// The Monte Carlo over the declared set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Options {
+    /// Draws on the exact perturbed plants (at least 1).
+    pub draws: usize,
+    /// The seed (draw `i` is ChaCha8 stream `i` of it).
+    pub seed: u64,
+}
+
+impl Default for Options {
+    /// The command-line defaults: 10 000 draws, seed 1.
+    fn default() -> Self {
+        Options {
+            draws: 10_000,
+            seed: 1,
+        }
+    }
+}
+
+/// The stages of [`Report::run`], in order, for a progress display.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// The controller (the design over the set, or `[control]`).
+    Design,
+    /// The open-loop modes.
+    Modes,
+    /// One of the TM's cases on both models.
+    Case(Case),
+    /// mu, the vertices, the Monte Carlo, the travel and the transmissibility.
+    Robustness,
+    /// The residual acceleration.
+    Residual,
+    /// The sampled loop (and, for the report, the slowest robust rate).
+    Sampled,
+}
+
+impl Parts {
+    /// The stages this run goes through, in order.
+    pub fn stages(self) -> Vec<Stage> {
+        match self {
+            Parts::Report => {
+                let mut s = alloc::vec![Stage::Design, Stage::Modes];
+                s.extend(Case::ALL.iter().map(|c| Stage::Case(*c)));
+                s.extend([Stage::Robustness, Stage::Residual, Stage::Sampled]);
+                s
+            }
+            Parts::Case(c) => alloc::vec![Stage::Design, Stage::Case(c)],
+            Parts::Freq => alloc::vec![Stage::Design, Stage::Robustness, Stage::Sampled],
+            Parts::Robust => alloc::vec![Stage::Design, Stage::Robustness],
+        }
+    }
+}
+
+/// The controller the analysis uses, and where its gains come from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Chosen {
+    /// Its gains.
+    pub gains: Gains,
+    /// Where they come from; `None` for no controller (only open-loop work,
+    /// `simulate --case 1`).
+    pub source: Option<GainSource>,
+}
+
+/// Why a report cannot be computed at all (a part that fails on its own, such as the
+/// residual or the sampled loop, is a typed part of the [`Report`] instead).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ReportError {
+    /// The controller design failed.
+    #[error(transparent)]
+    Design(#[from] DesignError),
+    /// The truth model cannot be built.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The modes cannot be computed.
+    #[error(transparent)]
+    Modes(#[from] ModesError),
+    /// A case cannot run.
+    #[error(transparent)]
+    Case(#[from] RunError),
+}
+
+/// Everything the analysis of one spec concludes.
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// The spec's name.
+    pub name: String,
+    /// What was run.
+    pub parts: Parts,
+    /// The options it ran with.
+    pub options: Options,
+    /// The nominal model.
+    pub matrices: Matrices,
+    /// The controller.
+    pub controller: Chosen,
+    /// The declared uncertainty set's ranges.
+    pub ranges: Ranges,
+    /// What is legal but suspect.
+    pub warnings: Vec<Warning>,
+    /// The open-loop modes of A_p (`report` only).
+    pub modes: Option<Vec<Mode>>,
+    /// The TM's cases that ran.
+    pub cases: Vec<CaseOutcome>,
+    /// Robustness and transmissibility (`report`, `freq`, `robust`).
+    pub robustness: Option<Robustness>,
+    /// The residual acceleration (`report`).
+    pub residual: Option<ResidualAcceleration>,
+    /// The sampled loop (`report`, `freq`).
+    pub sampled: Option<SampledLoop>,
+}
+
+impl Report {
+    /// Runs `parts` of the analysis of `spec`, whose resolved model is `reference`, calling
+    /// `progress` as each stage starts.
+    pub fn run(
+        spec: &Spec,
+        reference: &Reference,
+        parts: Parts,
+        options: Options,
+        progress: &mut dyn FnMut(Stage),
+    ) -> Result<Report, ReportError> {
+        let config = reference.config();
+        let ranges = spec.ranges();
+        progress(Stage::Design);
+        let controller = if parts == Parts::Case(Case::DirectForce) {
+            Chosen {
+                gains: Gains::default(),
+                source: None,
+            }
+        } else {
+            let c = spec.controller(config, &ranges)?;
+            Chosen {
+                gains: c.gains,
+                source: Some(c.source),
+            }
+        };
+        let matrices = Matrices::from_reference(reference);
+        let mut report = Report {
+            name: spec.name.clone(),
+            parts,
+            options,
+            warnings: warnings(spec, reference),
+            modes: None,
+            cases: Vec::new(),
+            robustness: None,
+            residual: None,
+            sampled: None,
+            matrices,
+            controller,
+            ranges,
+        };
+        let cases: &[Case] = match parts {
+            Parts::Report => &Case::ALL,
+            Parts::Case(ref c) => core::slice::from_ref(c),
+            Parts::Freq | Parts::Robust => &[],
+        };
+        if parts == Parts::Report {
+            progress(Stage::Modes);
+            report.modes = Some(report.matrices.modes()?);
+        }
+        if !cases.is_empty() {
+            let truth = TruthModel::new(config.clone())?;
+            for &case in cases {
+                progress(Stage::Case(case));
+                let cmp = run(&report.matrices, &truth, &report.controller.gains, case)?;
+                report.cases.push(CaseOutcome::new(cmp));
+            }
+        }
+        if matches!(parts, Parts::Case(_)) {
+            return Ok(report);
+        }
+        progress(Stage::Robustness);
+        let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
+        let a = assess(
+            config,
+            &set,
+            &report.controller.gains,
+            options.draws,
+            options.seed,
+        )?;
+        let robustness = Robustness::new(a, config, &report.matrices);
+        if parts == Parts::Report {
+            progress(Stage::Residual);
+            report.residual = Some(ResidualAcceleration::new(
+                spec,
+                config,
+                &report.matrices,
+                &robustness.assessment.controller,
+                ranges.travel_limit,
+            ));
+        }
+        if parts != Parts::Robust {
+            progress(Stage::Sampled);
+            let a = &robustness.assessment;
+            let search = if parts == Parts::Report {
+                Search::for_assessment(a)
+            } else {
+                Search::No
+            };
+            report.sampled = Some(SampledLoop::new(
+                config,
+                &report.matrices,
+                &a.controller,
+                spec.sampling(&report.controller.gains),
+                report.controller.gains.acceleration_hz,
+                search,
+            ));
+        }
+        report.robustness = Some(robustness);
+        Ok(report)
+    }
+}

@@ -1,0 +1,138 @@
+//! What an engineer should know about a configuration that is legal but suspect: never an
+//! error, one line each.
+
+use alloc::string::String;
+use alloc::vec::Vec;
+use core::fmt;
+
+use crate::analysis::stability::Stability;
+use crate::matrices::Matrices;
+use crate::reference::Reference;
+use crate::spec::{Location, Spec};
+
+/// The condition number above which a sensor or actuator map is reported ill-conditioned.
+pub const CONDITION_WARNING: f64 = 1e6;
+
+/// A warning about a spec or its configuration.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Warning {
+    /// A `[parameters]` entry that no key uses.
+    UnusedParameter {
+        /// Its name.
+        name: String,
+        /// Where it is declared.
+        location: Location,
+    },
+    /// An umbilical's stiffness or damping is negative in some direction.
+    NegativeUmbilical {
+        /// The umbilical, 1-based.
+        umbilical: usize,
+        /// `stiffness` or `damping`.
+        what: &'static str,
+        /// The smallest eigenvalue of its symmetric part (N/m or N s/m).
+        min_eigenvalue: f64,
+    },
+    /// A sensor or actuator map is ill-conditioned (nearly colocated modules).
+    IllConditioned {
+        /// Which map ([`crate::analysis::control::conditioning`]'s name).
+        map: &'static str,
+        /// Its condition number (infinite: singular).
+        condition: f64,
+    },
+    /// The open-loop plant A_p is unstable ([`crate::analysis::stability`]'s rule: a rigid
+    /// mode split by rounding is not).
+    UnstableOpenLoop {
+        /// Its largest real part (1/s).
+        abscissa: f64,
+    },
+}
+
+impl fmt::Display for Warning {
+    /// The message after `warning: FILE:` (for [`Warning::UnusedParameter`] the message
+    /// starts with its `line:col`).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Warning::UnusedParameter { name, location } => write!(
+                f,
+                "{}:{}: parameters.{name}: declared but no key uses it (`--set {name}` is refused)",
+                location.line, location.col
+            ),
+            Warning::NegativeUmbilical {
+                umbilical,
+                what,
+                min_eigenvalue,
+            } => {
+                let unit = if *what == "stiffness" { "N/m" } else { "N s/m" };
+                write!(
+                    f,
+                    "umbilical {umbilical}: the {what} is negative in some direction (smallest eigenvalue {min_eigenvalue:.4e} {unit}): a negative scale or coefficient"
+                )
+            }
+            Warning::IllConditioned { map, condition } => write!(
+                f,
+                "the {map} map is ill-conditioned (condition number {}, above {CONDITION_WARNING:e}): nearly colocated modules; its pseudo-inverse amplifies errors as much",
+                if condition.is_finite() {
+                    alloc::format!("{condition:.2e}")
+                } else {
+                    String::from("unbounded")
+                }
+            ),
+            Warning::UnstableOpenLoop { abscissa } => write!(
+                f,
+                "the open-loop plant A_p is unstable (largest real part {abscissa:.4e} 1/s)"
+            ),
+        }
+    }
+}
+
+impl Warning {
+    /// The whole line after `warning: `, located in `file`.
+    pub fn line(&self, file: &str) -> String {
+        match self {
+            Warning::UnusedParameter { .. } => alloc::format!("{file}:{self}"),
+            _ => alloc::format!("{file}: {self}"),
+        }
+    }
+}
+
+/// The warnings of a spec and its resolved configuration, in the order they are printed:
+/// the unused parameters, then the umbilicals, the maps' conditioning, the open loop.
+pub fn warnings(spec: &Spec, reference: &Reference) -> Vec<Warning> {
+    let mut out: Vec<Warning> = spec
+        .unused_parameters()
+        .into_iter()
+        .map(|p| Warning::UnusedParameter {
+            name: p.name.clone(),
+            location: p.location.clone(),
+        })
+        .collect();
+    let config = reference.config();
+    for (i, u) in config.umbilicals.iter().enumerate() {
+        for (what, m) in [("stiffness", &u.stiffness), ("damping", &u.damping)] {
+            let sym = (m + m.transpose()) * 0.5;
+            let min = sym.symmetric_eigenvalues().min();
+            if min < 0.0 {
+                out.push(Warning::NegativeUmbilical {
+                    umbilical: i + 1,
+                    what,
+                    min_eigenvalue: min,
+                });
+            }
+        }
+    }
+    let m = Matrices::from_reference(reference);
+    for (map, condition) in crate::analysis::control::conditioning(&m) {
+        if condition > CONDITION_WARNING {
+            out.push(Warning::IllConditioned { map, condition });
+        }
+    }
+    if let Ok(eig) = crate::analysis::eigen::eigenvalues(&m.a) {
+        let s = Stability::of(&eig);
+        if s.is_unstable() {
+            out.push(Warning::UnstableOpenLoop {
+                abscissa: s.abscissa(),
+            });
+        }
+    }
+    out
+}
