@@ -278,9 +278,15 @@ fn transmissibility_lines(out: &mut String, r: &Robustness) {
     parts.push(text("closed loop", &r.closed_peak));
     let _ = writeln!(out, "peaks (worst site): {}", parts.join("; "));
     if let Some(m) = r.nominal_margin {
+        // A negative margin is a miss: where it misses most, not where it comes closest.
+        let at = if m.margin_db < 0.0 {
+            "misses most at"
+        } else {
+            "closest at"
+        };
         let _ = writeln!(
             out,
-            "nominal margin to the goal, 0.01-10 Hz: {:.1} dB (closest at {:.4} Hz)",
+            "nominal margin to the goal, 0.01-10 Hz: {:.1} dB ({at} {:.4} Hz)",
             m.margin_db, m.hz
         );
     }

@@ -66,7 +66,7 @@ fn f32_models_agree_with_f64_to_f32_precision() {
     }
     let q = QuadF32 { k_cool: 1.0 };
     assert_eq!(q.check(), Ok(()));
-    // f32's `state_space_to()` writes every entry, as f64's does (tests/derive.rs).
+    // f32's `state_space_to()` writes every entry, as f64's does (tests/it/derive.rs).
     let mut ss = q.state_space();
     for m in ss.as_mut_slices() {
         m.fill(f32::NAN);

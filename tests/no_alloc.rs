@@ -5,6 +5,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+#[path = "it/common/mod.rs"]
 mod common;
 
 use common::symbolic::GLimitSymbolic as Symbolic;

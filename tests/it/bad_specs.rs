@@ -24,7 +24,7 @@ fn messages(path: &Path) -> String {
 
 #[test]
 fn every_bad_spec_gives_its_exact_message() {
-    insta::glob!("bad-specs/*.toml", |path| {
+    insta::glob!("../bad-specs", "*.toml", |path| {
         insta::assert_snapshot!(messages(path));
     });
 }

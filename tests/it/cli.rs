@@ -1,7 +1,7 @@
 //! The `glimit model` command: the human-readable model with its six modes, the contract
 //! JSON (every key, every size), and the MATLAB script.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 
@@ -248,9 +248,16 @@ fn report_writes_every_file_and_a_summary() {
     ] {
         assert!(out.contains(line), "summary lacks `{line}`:\n{out}");
     }
-    let mut expected: Vec<String> = ["model.json", "model.m", "mu.csv", "controller.json"]
-        .map(String::from)
-        .into();
+    let mut expected: Vec<String> = [
+        "model.json",
+        "model.m",
+        "mu.csv",
+        "controller.json",
+        "report.json",
+        "summary.txt",
+    ]
+    .map(String::from)
+    .into();
     // Every plot as SVG and PNG, and its data as CSV (direct.svg has none).
     for stem in PLOTS {
         for ext in ["csv", "svg", "png"] {
@@ -280,6 +287,23 @@ fn report_writes_every_file_and_a_summary() {
     assert!(svg.contains("frequency (Hz)") && svg.contains("g-LIMIT goal"));
     let csv = std::fs::read_to_string(dir.join("case3.csv")).unwrap();
     assert!(csv.starts_with("t (s),linear_dP_1x (m),"));
+    // summary.txt is the printed summary but its last line; report.json says what the
+    // verdict line says.
+    let summary = std::fs::read_to_string(dir.join("summary.txt")).unwrap();
+    assert_eq!(format!("{summary}{last}\n"), out);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    let kind = json["robustness"]["verdict"]["kind"].as_str().unwrap();
+    let line = out.lines().find(|l| l.starts_with("verdict: ")).unwrap();
+    let said = match kind {
+        "meets_robustly" => "verdict: meets the goal robustly",
+        "meets_nominally" => "verdict: meets the goal nominally",
+        "misses" => "verdict: misses the goal",
+        other => panic!("{other}"),
+    };
+    assert!(line.starts_with(said), "{kind}: {line}");
+    assert_eq!(json["cases"].as_array().unwrap().len(), 3);
+    assert_eq!(json["robustness"]["monte_carlo"]["count"], 500);
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -1,6 +1,6 @@
 //! `glimit check` and `glimit init`: a new user's first two commands.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

@@ -1,7 +1,7 @@
 //! Generated models against the reference evaluator: every contract matrix, every spec in
 //! `specs/`, and 200 random draws of the 14 runtime parameters of `glimit-symbolic.toml`.
 
-mod common;
+use crate::common;
 
 use glimit::spec::Spec;
 use glimit::{IsolatorModel, Matrices, ModelError, Reference};

@@ -3,7 +3,7 @@
 //! evaluator, the controller and the contract's names and sizes (`glimit::contract`), for a
 //! spec without and a spec with a `[control]` table.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

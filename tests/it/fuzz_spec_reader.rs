@@ -10,10 +10,10 @@ use glimit::{Matrices, Reference};
 use proptest::prelude::*;
 
 const SPECS: [&str; 4] = [
-    include_str!("../specs/glimit.toml"),
-    include_str!("../specs/glimit-symbolic.toml"),
-    include_str!("../specs/stable.toml"),
-    include_str!("../specs/quad.toml"),
+    include_str!("../../specs/glimit.toml"),
+    include_str!("../../specs/glimit-symbolic.toml"),
+    include_str!("../../specs/stable.toml"),
+    include_str!("../../specs/quad.toml"),
 ];
 
 /// Tokens that make mutations reach deep into the reader rather than fail at the lexer.

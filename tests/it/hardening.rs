@@ -232,6 +232,7 @@ fn run_checked(args: &[String]) -> (Output, Duration) {
 
 /// Every command on every spec of the corpus, two at a time.
 #[test]
+#[ignore = "slow tier (the extreme corpus through every command, 119 runs of the binary): cargo test --workspace -- --ignored"]
 fn every_command_finishes_on_extreme_specs_without_non_finite_results() {
     let dir = temp_dir("corpus");
     let mut jobs: Vec<Vec<String>> = Vec::new();

@@ -4,7 +4,7 @@
 //! eigenvalues of a loop built here by hand), each number against the library within its
 //! printing precision, and the new spec keys' errors located at file:line:col.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 
@@ -490,6 +490,7 @@ fn extreme_noise_and_sampling_finish_without_non_finite_numbers() {
 /// `hand_built_modulus`), are stable; and the gains ten times faster, whose slowest robust
 /// rate is above 1 Hz, leave a plant unstable there, so the same check can fail.
 #[test]
+#[ignore = "slow tier (two reports and 2 x 2049 plants re-closed at 1 Hz): cargo test --workspace -- --ignored"]
 fn a_slow_enough_controller_is_robust_at_every_rate_searched() {
     use glimit::analysis::control::{Gains, Loops};
     use glimit::analysis::robust::sweep::vertices;

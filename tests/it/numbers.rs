@@ -5,7 +5,7 @@
 
 use std::fmt::Write as _;
 
-mod common;
+use crate::common;
 
 use common::symbolic::GLimitSymbolic;
 use glimit::spec::Spec;

@@ -2,7 +2,7 @@
 //! enough to publish, with legends, residual panels and clean tick labels; every CSV with a
 //! unit in each header and the columns it promises.
 
-mod common;
+use crate::common;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};

@@ -4,7 +4,7 @@
 //! exact plants, the travel against a time simulation of the linear and nonlinear models, and
 //! the old failure modes in both directions.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

@@ -1,7 +1,7 @@
 //! `glimit robust` as a user runs it: the summary's verdicts in both directions, the
 //! controller JSON, the infeasible set, and the bad `[robustness]` inputs.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 

@@ -3,7 +3,7 @@
 //! slow, and the slowest robust rate checked at both ends of its bracket by eigenvalues of
 //! loops built independently of the search.
 
-mod common;
+use crate::common;
 
 use common::design::{designed, reference};
 

@@ -2,7 +2,7 @@
 //! nonlinear truth model with the same controller, closed-loop stability, settling of case
 //! 3, and the transmissibility against the g-LIMIT goal.
 
-mod common;
+use crate::common;
 
 use glimit::analysis::cases::{Case, run};
 use glimit::analysis::control::{ClosedLoop, Controller, Gains, Loops};

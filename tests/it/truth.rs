@@ -2,7 +2,7 @@
 //! linearized numerically: every matrix of eq. (76), the sensor maps of eqs. (69) and (74),
 //! for every spec under `specs/` and for random configurations.
 
-mod common;
+use crate::common;
 
 use glimit::truth::TruthModel;
 use glimit::{Config, Matrices, Reference};

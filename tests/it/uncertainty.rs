@@ -4,7 +4,7 @@
 //! The contract: to first order, A_p(K0 + dK, C0 + dC, r_c0 (1 + d)) = A_0 + L_K dK R_K +
 //! L_C dC R_C + L_cg (d I_3U) R_cg, and B_2p(r_c0 (1 + d)) = B_2p0 + L_B (d I_6) R_B.
 
-mod common;
+use crate::common;
 
 use glimit::truth::{TruthModel, jacobian};
 use glimit::{Config, Matrices, Reference};

@@ -15,9 +15,11 @@
 //!   `Re lambda <= ZERO_RELATIVE * |lambda|` (a damping ratio below `1e-7`: an undamped
 //!   oscillation, whose real part the solver returns with either sign); both of those are
 //!   **marginal**;
-//! - an eigenvalue with `Re lambda <= 0` is marginal when `|Re lambda| <= ZERO_RELATIVE *
-//!   |lambda|` (zero, or on the axis), **stable** otherwise: a slow pole that is resolved
-//!   (a real `-2.5e-8` 1/s beside `rho = 1.6` 1/s is 1e8 times its rounding) stays stable.
+//! - an eigenvalue with `Re lambda <= 0` is marginal when it is zero to the rounding of a
+//!   simple eigenvalue, `|lambda| <= SIMPLE_ZERO_RELATIVE * rho` (a direction with damping
+//!   but no stiffness), or on the axis, `|Re lambda| <= ZERO_RELATIVE * |lambda|`; it is
+//!   **stable** otherwise: a slow pole that is resolved (a real `-2.5e-8` 1/s beside
+//!   `rho = 1.6` 1/s is 1e4 times `SIMPLE_ZERO_RELATIVE * rho`) stays stable.
 //!
 //! The system is [`Stability::Unstable`] when some eigenvalue is unstable, else
 //! [`Stability::Marginal`] when some eigenvalue is marginal, else [`Stability::Stable`].
@@ -27,6 +29,10 @@ use nalgebra::Complex;
 /// The relative size below which an eigenvalue counts as zero (relative to the spectral
 /// radius) and a real part as on the imaginary axis (relative to the eigenvalue's modulus).
 pub const ZERO_RELATIVE: f64 = 1e-7;
+
+/// The relative size (to the spectral radius) below which a simple eigenvalue is zero: a
+/// thousand times the solver's `eps rho` rounding.
+pub const SIMPLE_ZERO_RELATIVE: f64 = 1e-12;
 
 /// The verdict on a set of eigenvalues, with the largest real part it was decided from.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,7 +69,8 @@ impl Stability {
         let mut marginal = false;
         for l in eigenvalues {
             let modulus = libm::hypot(l.re, l.im);
-            let on_axis = l.re.abs() <= ZERO_RELATIVE * modulus;
+            let on_axis =
+                l.re.abs() <= ZERO_RELATIVE * modulus || modulus <= SIMPLE_ZERO_RELATIVE * rho;
             if l.re > 0.0 && !on_axis && modulus > ZERO_RELATIVE * rho {
                 return Stability::Unstable { abscissa };
             }
@@ -151,12 +158,21 @@ mod tests {
         // A 0.001 Hz controller's closed loop: a real pole at -2.5e-8 1/s beside umbilical
         // modes at 1.6 rad/s is slow, but a simple eigenvalue, resolved to about 1e-16.
         let eig = [c(-2.49e-8, 0.0), c(-0.01, 1.6), c(-0.01, -1.6)];
-        assert_eq!(Stability::of(&eig), Stability::Stable { abscissa: -2.49e-8 });
+        assert_eq!(
+            Stability::of(&eig),
+            Stability::Stable { abscissa: -2.49e-8 }
+        );
         // A split double zero beside it is not: its positive half makes the loop marginal.
         let eig = [c(-2.49e-8, 0.0), c(3e-9, 0.0), c(-3e-9, 0.0), c(-0.01, 1.6)];
         assert!(matches!(Stability::of(&eig), Stability::Marginal { .. }));
+        // A simple zero returned a rounding below 0 is marginal, not stable.
+        let eig = [c(-1e-17, 0.0), c(-0.01, 1.6), c(-0.01, -1.6)];
+        assert!(matches!(Stability::of(&eig), Stability::Marginal { .. }));
         // An exact zero is marginal, and a split into a complex pair is too.
-        assert!(matches!(Stability::of(&[c(0.0, 0.0), c(-1.0, 0.0)]), Stability::Marginal { .. }));
+        assert!(matches!(
+            Stability::of(&[c(0.0, 0.0), c(-1.0, 0.0)]),
+            Stability::Marginal { .. }
+        ));
         let eig = [c(2e-9, 1e-9), c(-2e-9, -1e-9), c(-1.0, 0.0)];
         assert!(matches!(Stability::of(&eig), Stability::Marginal { .. }));
         assert!(Stability::of(&[]).is_stable());

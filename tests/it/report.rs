@@ -1,0 +1,309 @@
+//! The typed report (`glimit::analysis::report`): each verdict decided in the library,
+//! checked against an independent computation and tried on both sides.
+
+use std::path::Path;
+
+use glimit::analysis::cases::{Case, Comparison};
+use glimit::analysis::modes::Mode;
+use glimit::analysis::report::{
+    CaseOutcome, CaseVerdict, Judgement, Model, Options, Parts, Report, Settling, Stage, Warning,
+    warnings,
+};
+use glimit::analysis::simulate::Trace;
+use glimit::analysis::stability::Stability;
+use glimit::spec::Spec;
+use glimit::{Matrices, Reference};
+use nalgebra::DMatrix;
+
+use crate::common;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn load(text: &str) -> (Spec, Reference) {
+    let spec = Spec::parse("test.toml", text).unwrap();
+    let config = spec.resolve_with(&[]).unwrap();
+    (spec, Reference::new(config).unwrap())
+}
+
+fn reference_text() -> String {
+    std::fs::read_to_string(root().join("specs/glimit.toml")).unwrap()
+}
+
+/// The smallest eigenvalue of the symmetric part of the stiffness matrix K_X (eq. 60):
+/// independent of the eigenvalue solver of A_p. With positive semi-definite damping and
+/// mass, a negative one means a statically unstable platform (A_p has a positive real
+/// eigenvalue), a zero one a free direction (a rigid-body mode).
+fn smallest_stiffness(m: &Matrices) -> (f64, f64) {
+    let k = &m.stiffness_matrix;
+    let sym = (k + k.transpose()) * 0.5;
+    let eig = sym.symmetric_eigenvalues();
+    (eig.min(), eig.amax())
+}
+
+#[test]
+fn the_open_loop_is_marginal_exactly_where_the_stiffness_has_a_free_direction() {
+    for path in common::spec_paths() {
+        let (_, reference) = load(&std::fs::read_to_string(&path).unwrap());
+        let m = Matrices::from_reference(&reference);
+        let eig = glimit::analysis::eigen::eigenvalues(&m.a).unwrap();
+        let s = Stability::of(&eig);
+        let (min, max) = smallest_stiffness(&m);
+        let free = min.abs() <= 1e-9 * max;
+        assert!(!s.is_unstable(), "{}: {s:?}", path.display());
+        assert_eq!(
+            matches!(s, Stability::Marginal { .. }),
+            free,
+            "{}: {s:?}, K_X eigenvalues from {min:e} to {max:e}",
+            path.display()
+        );
+        // The modes list agrees: rigid modes exactly when the verdict is marginal.
+        let rigid = m.modes().unwrap().iter().any(Mode::is_rigid);
+        assert_eq!(rigid, free, "{}", path.display());
+    }
+}
+
+#[test]
+fn a_negative_stiffness_is_unstable_by_the_same_rule() {
+    let text = reference_text().replace(
+        "damping = [0.30, 0.25, 0.35]",
+        "damping = [0.30, 0.25, 0.35]\nstiffness_scale = -5.0",
+    );
+    let (spec, reference) = load(&text);
+    let m = Matrices::from_reference(&reference);
+    assert!(smallest_stiffness(&m).0 < 0.0);
+    let eig = glimit::analysis::eigen::eigenvalues(&m.a).unwrap();
+    assert!(Stability::of(&eig).is_unstable());
+    let w = warnings(&spec, &reference);
+    assert!(
+        w.iter()
+            .any(|w| matches!(w, Warning::UnstableOpenLoop { abscissa } if *abscissa > 0.0)),
+        "{w:?}"
+    );
+    assert!(
+        w.iter().any(|w| matches!(
+            w,
+            Warning::NegativeUmbilical {
+                what: "stiffness",
+                ..
+            }
+        )),
+        "{w:?}"
+    );
+    // The reference spec itself has neither warning.
+    let (spec, reference) = load(&reference_text());
+    assert_eq!(warnings(&spec, &reference), vec![]);
+}
+
+#[test]
+fn payloads_with_rigid_modes_are_never_called_unstable() {
+    // Payloads move the centre of mass off the umbilicals' line; the free rotation about that
+    // line stays a double zero, which the solver splits by rounding (either sign).
+    for (offset, mass) in [(0.05, 5.0), (-0.12, 40.0), (0.3, 0.5)] {
+        let text = reference_text()
+            + &format!(
+                "\n[[payload]]\nmass = {mass}\ncm = [{offset}, 0.02, 0.1]\ninertia = {{ xx = 0.1, yy = 0.2, zz = 0.15 }}\n"
+            );
+        let (spec, reference) = load(&text);
+        let m = Matrices::from_reference(&reference);
+        let eig = glimit::analysis::eigen::eigenvalues(&m.a).unwrap();
+        let s = Stability::of(&eig);
+        assert!(matches!(s, Stability::Marginal { .. }), "{s:?}");
+        assert!(
+            !warnings(&spec, &reference)
+                .iter()
+                .any(|w| matches!(w, Warning::UnstableOpenLoop { .. }))
+        );
+    }
+}
+
+fn trace(values: &[f64], diverged_at: Option<f64>) -> Trace {
+    let n = values.len();
+    Trace {
+        time: (0..n).map(|i| i as f64).collect(),
+        sensors: DMatrix::from_fn(n, 2, |i, _| values[i]),
+        displacement: DMatrix::from_fn(n, 6, |i, _| values[i]),
+        diverged_at,
+    }
+}
+
+fn comparison(case: Case, linear: Trace, truth: Trace) -> Comparison {
+    Comparison {
+        case,
+        linear,
+        truth,
+    }
+}
+
+#[test]
+fn case_verdicts_on_each_side() {
+    // Agreeing runs: the worst relative difference, by hand (0.1 against a full scale of 2).
+    let c = CaseOutcome::new(comparison(
+        Case::BaseSine,
+        trace(&[0.0, 1.0, 2.0], None),
+        trace(&[0.0, 1.1, 2.0], None),
+    ));
+    match c.verdict {
+        CaseVerdict::Compared { worst_relative } => {
+            assert!((worst_relative - 0.05).abs() < 1e-12, "{worst_relative}")
+        }
+        v => panic!("{v:?}"),
+    }
+    assert_eq!(c.settling, None, "only case 3 settles");
+    // The nonlinear run diverging first, then the linear one.
+    let c = CaseOutcome::new(comparison(
+        Case::BaseSine,
+        trace(&[0.0, 1.0, 2.0], None),
+        trace(&[0.0, 1.0, f64::NAN], Some(2.0)),
+    ));
+    assert_eq!(
+        c.verdict,
+        CaseVerdict::Diverged {
+            at: 2.0,
+            model: Model::Nonlinear
+        }
+    );
+    let c = CaseOutcome::new(comparison(
+        Case::BaseSine,
+        trace(&[0.0, 1.0, 2.0], Some(1.0)),
+        trace(&[0.0, 1.0, 2.0], Some(2.0)),
+    ));
+    assert_eq!(
+        c.verdict,
+        CaseVerdict::Diverged {
+            at: 1.0,
+            model: Model::Linear
+        }
+    );
+    // A NaN output with no divergence: never a small difference.
+    let c = CaseOutcome::new(comparison(
+        Case::BaseSine,
+        trace(&[0.0, f64::NAN, 2.0], None),
+        trace(&[0.0, 1.0, 2.0], None),
+    ));
+    assert_eq!(c.verdict, CaseVerdict::NoFiniteDifference);
+}
+
+#[test]
+fn case_three_settles_or_says_it_does_not() {
+    // Decays below 2 % of the initial displacement from t = 3 on.
+    let c = CaseOutcome::new(comparison(
+        Case::InitialDisplacement,
+        trace(&[1.0, 0.5, 0.1, 0.01, 0.0], None),
+        trace(&[1.0, 0.5, 0.1, 0.01, 0.0], None),
+    ));
+    assert_eq!(c.settling, Some(Settling::Settles { seconds: 3.0 }));
+    let c = CaseOutcome::new(comparison(
+        Case::InitialDisplacement,
+        trace(&[1.0, 0.5, 0.1, 0.01, 0.5], None),
+        trace(&[1.0, 0.5, 0.1, 0.01, 0.5], None),
+    ));
+    assert_eq!(c.settling, Some(Settling::DoesNotSettle));
+}
+
+#[test]
+fn judgements_against_the_goal_on_each_side() {
+    // -20 dB is 0.1.
+    assert_eq!(Judgement::of(Some(0.099), -20.0), Judgement::Meets);
+    assert_eq!(Judgement::of(Some(0.101), -20.0), Judgement::Misses);
+    assert_eq!(Judgement::of(Some(f64::INFINITY), -20.0), Judgement::Misses);
+    assert_eq!(Judgement::of(Some(f64::NAN), -20.0), Judgement::Misses);
+    assert_eq!(Judgement::of(None, -20.0), Judgement::NotAvailable);
+}
+
+/// The reference spec with the designed gains given (no design search): a report of the
+/// freq parts, few draws.
+fn freq_report(extra: &str) -> Report {
+    let g = common::design::designed();
+    let text = reference_text()
+        + &format!(
+            "\n[control]\nposition_hz = {}\nacceleration_hz = {}\nleak_hz = {}\ncancellation = {}\n{extra}",
+            g.position_hz, g.acceleration_hz, g.leak_hz, g.cancellation
+        );
+    let (spec, reference) = load(&text);
+    let mut stages = Vec::new();
+    let r = Report::run(
+        &spec,
+        &reference,
+        Parts::Freq,
+        Options { draws: 50, seed: 1 },
+        &mut |s| stages.push(s),
+    )
+    .unwrap();
+    assert_eq!(stages, Parts::Freq.stages());
+    assert_eq!(stages, [Stage::Design, Stage::Robustness, Stage::Sampled]);
+    r
+}
+
+#[test]
+fn the_report_decides_from_its_own_assessment_and_says_so_in_json() {
+    let r = freq_report("");
+    let rob = r.robustness.as_ref().unwrap();
+    let a = &rob.assessment;
+    // The nominal verdict against an independent computation: the closed loop's
+    // eigenvalues all decay.
+    assert!(rob.nominal.is_stable());
+    assert!(a.nominal_abscissa < 0.0);
+    // The travel verdicts are the figures against the limit.
+    let t = rob.travel.unwrap();
+    assert_eq!(t.bias_within, t.bias <= t.limit);
+    assert_eq!(t.base_within, t.base <= t.limit);
+    // Every table row is judged from its own value against its goal.
+    for d in &rob.decades {
+        let n = d.nominal.unwrap();
+        assert_eq!(
+            d.nominal_judgement == Judgement::Meets,
+            20.0 * n.log10() <= d.goal_db,
+            "{d:?}"
+        );
+    }
+    let json = r.to_json();
+    assert_eq!(json["robustness"]["nominal"]["verdict"], "stable");
+    assert_eq!(json["controller"]["source"], "spec");
+    assert_eq!(json["modes"], serde_json::Value::Null, "freq has no modes");
+    assert!(
+        json["sampled"]["rate_search"].is_null(),
+        "freq searches no rate"
+    );
+    let verdict = &json["robustness"]["verdict"]["kind"];
+    match rob.verdict {
+        glimit::analysis::robust::Verdict::MeetsRobustly { .. } => {
+            assert_eq!(verdict, "meets_robustly")
+        }
+        glimit::analysis::robust::Verdict::MeetsNominally { .. } => {
+            assert_eq!(verdict, "meets_nominally")
+        }
+        glimit::analysis::robust::Verdict::Misses { .. } => assert_eq!(verdict, "misses"),
+    }
+}
+
+#[test]
+fn a_travel_limit_below_the_travel_exceeds_it() {
+    // The same loop with a limit a tenth of its bias travel: the other side of the verdict.
+    let r = freq_report("");
+    let bias = r.robustness.unwrap().travel.unwrap().bias;
+    let r = freq_report(&format!("\n[robustness]\ntravel_limit = {}\n", bias / 10.0));
+    let t = r.robustness.as_ref().unwrap().travel.unwrap();
+    assert!(!t.bias_within && t.bias > t.limit, "{t:?}");
+    assert_eq!(r.to_json()["robustness"]["travel"]["bias_within"], false);
+}
+
+#[test]
+fn case_one_needs_no_controller_and_runs_only_its_case() {
+    let (spec, reference) = load(&reference_text());
+    let r = Report::run(
+        &spec,
+        &reference,
+        Parts::Case(Case::DirectForce),
+        Options::default(),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(r.controller.source, None);
+    assert_eq!(r.cases.len(), 1);
+    assert!(r.robustness.is_none() && r.sampled.is_none() && r.residual.is_none());
+    assert!(
+        matches!(r.cases[0].verdict, CaseVerdict::Compared { worst_relative } if worst_relative < 0.05)
+    );
+}
