@@ -15,7 +15,7 @@ use glimit::spec::Spec;
 use glimit::{Config, IsolatorModel, Reference, ReferenceModel, StateSpace};
 
 /// W1: the reference spec with 14 runtime parameters (the model the tests use).
-#[path = "../../tests/common/symbolic.rs"]
+#[path = "../../tests/it/common/symbolic.rs"]
 mod symbolic;
 pub use symbolic::GLimitSymbolic as W1;
 
