@@ -234,11 +234,8 @@ enum Task {
     Freq,
 }
 
-/// `report`, `simulate` and `freq`: the library's [`Report`], then its files and summary.
-fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
-    let (spec, reference) = load(&args.spec, &args.set)?;
-    let file = args.spec.display().to_string();
-    let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
+/// `--out`, or `target/glimit-report/<spec name>/`, created.
+fn output_dir(args: &ReportArgs) -> Result<PathBuf, Vec<String>> {
     let stem = args
         .spec
         .file_stem()
@@ -253,11 +250,27 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
             dir.display()
         )]
     })?;
+    Ok(dir)
+}
+
+/// `report`, `simulate` and `freq`: the library's [`Report`], then its files and summary.
+fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
+    let (spec, reference) = load(&args.spec, &args.set)?;
+    let file = args.spec.display().to_string();
+    let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
+    let dir = output_dir(args)?;
     let parts = match task {
         Task::Report => Parts::Report,
         Task::Case(n) => Parts::Case(Case::from_number(n).ok_or_else(|| fail(&"no such case"))?),
         Task::Freq => Parts::Freq,
     };
+    let output_error = |e: report::WriteError| match e {
+        report::WriteError::Output(path, e) => {
+            vec![format!("{}: cannot write the output: {e}", path.display())]
+        }
+        report::WriteError::Export(e) => fail(&e),
+    };
+    report::preflight(parts, &dir).map_err(output_error)?;
     let started = std::time::SystemTime::now();
     let steps = cli::progress::Steps::new(parts.stages().len() + 1);
     let options = Options {
@@ -272,12 +285,7 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
     let text = cli::summary::summary(&report, &file, &dir.display().to_string());
     let bytes = std::fs::read(&args.spec).map_err(|e| fail(&e))?;
     let meta = glimit::export::Meta::new(&spec.name, &file, &bytes);
-    report::write_all(&report, &meta, &text, &dir).map_err(|e| match e {
-        report::WriteError::Output(path, e) => {
-            vec![format!("{}: cannot write the output: {e}", path.display())]
-        }
-        report::WriteError::Export(e) => fail(&e),
-    })?;
+    report::write_all(&report, &meta, &text, &dir).map_err(output_error)?;
     drop(steps);
     Ok(text + &files_written(&dir, started))
 }

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use glimit::analysis::cases::{Case, Comparison};
 use glimit::analysis::control::{ClosedLoop, Controller, Loops};
 use glimit::analysis::freq::{Point, db, goal, log_grid, response, transmissibility};
-use glimit::analysis::report::Report;
+use glimit::analysis::report::{Parts, Report};
 use glimit::analysis::robust::Assessment;
 use nalgebra::{Complex, Vector3};
 use plotters::coord::Shift;
@@ -41,6 +41,68 @@ pub enum WriteError {
     Output(PathBuf, Box<dyn std::error::Error>),
     /// The model cannot be exported (non-finite matrices).
     Export(glimit::export::ExportError),
+}
+
+/// The files a run of `parts` writes into its directory: those named in an error (`true`)
+/// and those whose error names the directory (`false`, the CSVs and plots).
+fn outputs(parts: Parts) -> Vec<(String, bool)> {
+    let plots = |stem: &str, csv: bool| {
+        let exts: &[&str] = if csv {
+            &["csv", "svg", "png"]
+        } else {
+            &["svg", "png"]
+        };
+        exts.iter()
+            .map(|e| (format!("{stem}.{e}"), false))
+            .collect::<Vec<_>>()
+    };
+    let mut out = Vec::new();
+    let freq = |out: &mut Vec<(String, bool)>| {
+        for (stem, csv) in [
+            ("transmissibility", true),
+            ("bode", true),
+            ("direct", false),
+        ] {
+            out.extend(plots(stem, csv));
+        }
+        out.push(("mu.csv".into(), false));
+        out.push(("controller.json".into(), true));
+        out.extend(plots("sampled", true));
+    };
+    match parts {
+        Parts::Report => {
+            out.push(("model.json".into(), true));
+            out.push(("model.m".into(), true));
+            for c in Case::ALL {
+                out.extend(plots(&format!("case{}", c.number()), true));
+            }
+            freq(&mut out);
+            out.extend(plots("residual", true));
+        }
+        Parts::Case(c) => out.extend(plots(&format!("case{}", c.number()), true)),
+        Parts::Freq => freq(&mut out),
+        Parts::Robust => return out,
+    }
+    out.push(("report.json".into(), true));
+    out.push(("summary.txt".into(), true));
+    out
+}
+
+/// Before the analysis runs: every output of `parts` that exists in `dir` but is not a
+/// writable file is the error it would be after (a directory standing in its place, a
+/// read-only file), so that a run does not compute for a minute to fail at its first write.
+pub fn preflight(parts: Parts, dir: &Path) -> Result<(), WriteError> {
+    for (name, named) in outputs(parts) {
+        let path = dir.join(&name);
+        if !path.exists() {
+            continue;
+        }
+        if let Err(e) = std::fs::OpenOptions::new().append(true).open(&path) {
+            let at = if named { path } else { dir.to_path_buf() };
+            return Err(WriteError::Output(at, Box::new(e)));
+        }
+    }
+    Ok(())
 }
 
 /// Writes every file of `report` into `dir`: `model.json` and `model.m` (`report`), each
