@@ -31,10 +31,9 @@ fn reference_text() -> String {
     std::fs::read_to_string(root().join("specs/glimit.toml")).unwrap()
 }
 
-/// The smallest eigenvalue of the symmetric part of the stiffness matrix K_X (eq. 60):
-/// independent of the eigenvalue solver of A_p. With positive semi-definite damping and
-/// mass, a negative one means a statically unstable platform (A_p has a positive real
-/// eigenvalue), a zero one a free direction (a rigid-body mode).
+/// The extreme eigenvalues of the symmetric part of the stiffness matrix K_X (eq. 60),
+/// independent of the eigenvalue solver of A_p: a negative one is a direction in which the
+/// springs push the platform away from equilibrium (x^T K_X x < 0).
 fn smallest_stiffness(m: &Matrices) -> (f64, f64) {
     let k = &m.stiffness_matrix;
     let sym = (k + k.transpose()) * 0.5;
@@ -49,13 +48,15 @@ fn the_open_loop_is_marginal_exactly_where_the_stiffness_has_a_free_direction() 
         let m = Matrices::from_reference(&reference);
         let eig = glimit::analysis::eigen::eigenvalues(&m.a).unwrap();
         let s = Stability::of(&eig);
-        let (min, max) = smallest_stiffness(&m);
-        let free = min.abs() <= 1e-9 * max;
+        // A free direction: K_X singular (its smallest singular value at rounding).
+        let sv = m.stiffness_matrix.singular_values();
+        let (min, max) = (sv.min(), sv.max());
+        let free = min <= 1e-9 * max;
         assert!(!s.is_unstable(), "{}: {s:?}", path.display());
         assert_eq!(
             matches!(s, Stability::Marginal { .. }),
             free,
-            "{}: {s:?}, K_X eigenvalues from {min:e} to {max:e}",
+            "{}: {s:?}, K_X singular values from {min:e} to {max:e}",
             path.display()
         );
         // The modes list agrees: rigid modes exactly when the verdict is marginal.
@@ -103,7 +104,7 @@ fn payloads_with_rigid_modes_are_never_called_unstable() {
     for (offset, mass) in [(0.05, 5.0), (-0.12, 40.0), (0.3, 0.5)] {
         let text = reference_text()
             + &format!(
-                "\n[[payload]]\nmass = {mass}\ncm = [{offset}, 0.02, 0.1]\ninertia = {{ xx = 0.1, yy = 0.2, zz = 0.15 }}\n"
+                "\n[[payload]]\nname = \"p\"\nmass = {mass}\ncm = [{offset}, 0.02, 0.1]\ninertia = {{ xx = 0.1, yy = 0.2, zz = 0.15, xy = 0.0, xz = 0.0, yz = 0.0 }}\n"
             );
         let (spec, reference) = load(&text);
         let m = Matrices::from_reference(&reference);
