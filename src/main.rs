@@ -17,7 +17,7 @@ use clap::{Args, Parser, Subcommand};
 use cli::summary::number;
 use glimit::analysis::cases::Case;
 use glimit::analysis::modes::Mode;
-use glimit::analysis::report::{Options, Parts, Report, Warning};
+use glimit::analysis::report::{Options, Parts, Report, model_warnings, spec_warnings};
 use glimit::spec::Spec;
 use glimit::{Matrices, Reference};
 use nalgebra::{DMatrix, Vector3};
@@ -326,24 +326,18 @@ fn size(bytes: u64) -> String {
 
 /// Reads a spec, resolves its runtime parameters (`--set` over `[parameters]`) and builds its
 /// reference evaluator (the model's own checks), or the error lines; prints the warnings
-/// (the library's [`glimit::analysis::report::warnings`]), once each.
+/// (the library's, the spec's before its model is built), once each.
 fn load(path: &Path, set: &[(String, f64)]) -> Result<(Spec, Reference), Vec<String>> {
     let lines = |e: glimit::spec::SpecErrors| e.iter().map(|e| e.to_string()).collect::<Vec<_>>();
     let spec = Spec::from_path(path).map_err(lines)?;
     let config = spec.resolve_with(set).map_err(lines)?;
     let file = path.display().to_string();
-    for p in spec.unused_parameters() {
-        let w = Warning::UnusedParameter {
-            name: p.name.clone(),
-            location: p.location.clone(),
-        };
+    for w in spec_warnings(&spec) {
         eprintln!("warning: {}", w.line(&file));
     }
     let reference = Reference::new(config).map_err(|e| vec![format!("{file}: {e}")])?;
-    for w in glimit::analysis::report::warnings(&spec, &reference) {
-        if !matches!(w, Warning::UnusedParameter { .. }) {
-            eprintln!("warning: {}", w.line(&file));
-        }
+    for w in model_warnings(&reference) {
+        eprintln!("warning: {}", w.line(&file));
     }
     Ok((spec, reference))
 }

@@ -82,12 +82,12 @@ pub fn verdict_line(v: &Verdict) -> String {
     }
 }
 
-/// `stable`, `marginally stable (rigid-body modes at 0)` or `UNSTABLE`.
-fn stability_text(s: &Stability) -> &'static str {
+/// `stable`, `marginally stable (...)` or `UNSTABLE`; `marginal` says why a marginal loop is.
+fn stability_text(s: &Stability, marginal: &'static str) -> String {
     match s {
-        Stability::Stable { .. } => "stable",
-        Stability::Marginal { .. } => "marginally stable (rigid-body modes at 0)",
-        Stability::Unstable { .. } => "UNSTABLE",
+        Stability::Stable { .. } => String::from("stable"),
+        Stability::Marginal { .. } => format!("marginally stable ({marginal})"),
+        Stability::Unstable { .. } => String::from("UNSTABLE"),
     }
 }
 
@@ -99,10 +99,13 @@ pub fn summary(r: &Robustness) -> String {
     let _ = writeln!(
         out,
         "nominal closed loop: {} (largest real part {:.3e} 1/s); open loop (A_p): {} (largest real part {:.3e} 1/s)",
-        stability_text(&r.nominal),
-        r.nominal.abscissa(),
-        stability_text(&r.open_loop),
-        r.open_loop.abscissa()
+        stability_text(
+            &a.nominal_stability,
+            "an eigenvalue at 0 or on the imaginary axis to rounding"
+        ),
+        a.nominal_stability.abscissa(),
+        stability_text(&a.open_stability, "rigid-body modes at 0"),
+        a.open_stability.abscissa()
     );
     stability_lines(&mut out, r);
     margin_lines(&mut out, a);
@@ -271,12 +274,12 @@ fn transmissibility_lines(out: &mut String, r: &Robustness) {
         }
         Peak::NoTransmission => format!("{what}: no transmission"),
     };
-    let mut parts = Vec::new();
-    if let Some(p) = &r.open_peak {
-        parts.push(text("open loop", p));
-    }
-    parts.push(text("closed loop", &r.closed_peak));
-    let _ = writeln!(out, "peaks (worst site): {}", parts.join("; "));
+    let _ = writeln!(
+        out,
+        "peaks (worst site): {}; {}",
+        text("open loop", &r.open_peak),
+        text("closed loop", &r.closed_peak)
+    );
     if let Some(m) = r.nominal_margin {
         // A negative margin is a miss: where it misses most, not where it comes closest.
         let at = if m.margin_db < 0.0 {

@@ -18,8 +18,9 @@ mod plot;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use glimit::Matrices;
 use glimit::analysis::cases::{Case, Comparison};
-use glimit::analysis::control::{ClosedLoop, Controller, Loops};
+use glimit::analysis::control::ClosedLoop;
 use glimit::analysis::freq::{Point, db, goal, log_grid, response, transmissibility};
 use glimit::analysis::report::{Parts, Report};
 use glimit::analysis::robust::Assessment;
@@ -130,7 +131,7 @@ pub fn write_all(
         write_case(&c.comparison, report.matrices.module_count(), dir).map_err(in_dir)?;
     }
     if let Some(r) = &report.robustness {
-        freq(report, &r.assessment, dir).map_err(in_dir)?;
+        freq(&report.matrices, &r.assessment, dir).map_err(in_dir)?;
         let json = glimit::export::controller_json(&r.assessment, &report.name);
         named(dir.join("controller.json"), json + "\n")?;
     }
@@ -140,8 +141,8 @@ pub fn write_all(
     if let Some(s) = &report.sampled {
         noise::write_sampled(s, dir).map_err(in_dir)?;
     }
-    let json = serde_json::to_string_pretty(&report.to_json()).unwrap_or_default();
-    named(dir.join("report.json"), json + "\n")?;
+    // A JSON value's pretty form (`{:#}`) cannot fail.
+    named(dir.join("report.json"), format!("{:#}\n", report.to_json()))?;
     named(dir.join("summary.txt"), summary.to_string())
 }
 
@@ -522,12 +523,11 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 /// The transmissibility of the robustness assessment (open loop, nominal closed loop at every
 /// site, the Monte Carlo envelope, the goal), the Bode plots per axis at the centre of mass,
 /// mu, and the direct force response, as CSV, SVG and PNG.
-pub fn freq(report: &Report, r: &Assessment, dir: &Path) -> Result<(), Error> {
-    let (matrices, gains) = (&report.matrices, &report.controller.gains);
+pub fn freq(matrices: &Matrices, r: &Assessment, dir: &Path) -> Result<(), Error> {
     // The centre of mass is the assessment's first site.
     let cm = r.sites.first().map_or_else(Vector3::zeros, |s| s.r);
     let closed = ClosedLoop::new(matrices, &r.controller);
-    let open = ClosedLoop::new(matrices, &Controller::design(matrices, gains, Loops::OFF)?);
+    let open = ClosedLoop::new(matrices, &r.open_controller);
     let nominal = at_cm(&closed, &cm, &r.grid);
     let open_cm = at_cm(&open, &cm, &r.grid);
     let (worst, envelope) = (r.nominal_worst(), r.envelope());
@@ -568,17 +568,16 @@ pub fn freq(report: &Report, r: &Assessment, dir: &Path) -> Result<(), Error> {
         "bode",
     )?;
     let grid = log_grid(HZ.0, HZ.1, 25);
-    let direct = |loops| -> Result<Vec<(f64, f64)>, Error> {
-        let cl = ClosedLoop::new(matrices, &Controller::design(matrices, gains, loops)?);
-        Ok(transmissibility(&cl, &grid)
+    let direct = |cl: &ClosedLoop| -> Vec<(f64, f64)> {
+        transmissibility(cl, &grid)
             .into_iter()
             .map(|p: Point| (p.hz, p.direct_max_sv))
-            .collect())
+            .collect()
     };
     plot::write(
         &Direct {
-            open: direct(Loops::OFF)?,
-            closed: direct(Loops::BOTH)?,
+            open: direct(&open),
+            closed: direct(&closed),
         },
         dir,
         "direct",

@@ -299,7 +299,10 @@ fn exercise(config: &Config, gains: &Gains) -> Reached {
             eig.iter().all(|l| l.re.is_finite() && l.im.is_finite()),
             "non-finite eigenvalue: {eig:?}"
         );
-        reached.stable = eig.iter().all(|l| l.re < 0.0);
+        // The library's one rule (a simple zero or an axis pole within rounding is not
+        // stable); a stable verdict still has every eigenvalue decaying.
+        reached.stable = glimit::analysis::stability::Stability::of(eig).is_stable();
+        assert!(!reached.stable || eig.iter().all(|l| l.re < 0.0), "{eig:?}");
     }
 
     let grid = log_grid(GRID.0, GRID.1, GRID.2);
@@ -369,9 +372,9 @@ fn exercise(config: &Config, gains: &Gains) -> Reached {
                 "travel of an unstable closed loop: {budget:?}"
             );
         }
-        Err(TravelError::Unstable(abscissa)) => assert!(
-            abscissa >= 0.0 && !abscissa.is_nan() && !reached.stable,
-            "unstable with abscissa {abscissa}, stable eigenvalues {}",
+        Err(TravelError::NotStable(s)) => assert!(
+            !s.is_stable() && !s.abscissa().is_nan() && !reached.stable,
+            "not stable ({s:?}), stable eigenvalues {}",
             reached.stable
         ),
         Err(_) => {}

@@ -216,7 +216,10 @@ fn an_unstable_loop_and_bad_noise_are_errors() {
         BAND_RANGE,
     )
     .unwrap_err();
-    assert!(matches!(e, NoiseError::Unstable(_)), "{e}");
+    assert!(
+        matches!(e, NoiseError::NotStable(s) if s.is_unstable()),
+        "{e}"
+    );
     let (_, _, k) = reference();
     let noise = NoiseModel {
         accelerometer_asd: f64::NAN,

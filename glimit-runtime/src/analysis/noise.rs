@@ -90,11 +90,14 @@ pub enum NoiseError {
     /// The matrices do not fit together.
     #[error("noise: {0}")]
     Shape(String),
-    /// The closed loop is unstable: its response to stationary noise is unbounded.
+    /// The closed loop is not stable ([`crate::analysis::stability`]'s rule): its response
+    /// to stationary noise is unbounded.
     #[error(
-        "the closed loop is unstable (largest real part {0:.3e} 1/s): the residual acceleration is unbounded"
+        "the closed loop is {} (largest real part {:.3e} 1/s): the residual acceleration is unbounded",
+        .0.words(),
+        .0.abscissa()
     )]
-    Unstable(f64),
+    NotStable(crate::analysis::stability::Stability),
     /// The closed loop has a pole on the imaginary axis at this frequency.
     #[error("the closed loop has a pole on the imaginary axis at {0} Hz")]
     Pole(f64),
@@ -922,7 +925,7 @@ pub fn residual(
     let eig = eigenvalues(&nl.a)?;
     let stability = crate::analysis::stability::Stability::of(&eig);
     if !stability.is_stable() {
-        return Err(NoiseError::Unstable(stability.abscissa()));
+        return Err(NoiseError::NotStable(stability));
     }
     let grid = refined_grid(
         first.lo_hz,

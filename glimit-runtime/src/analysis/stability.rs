@@ -102,6 +102,15 @@ impl Stability {
         matches!(self, Stability::Unstable { .. })
     }
 
+    /// `stable`, `marginally stable` or `unstable`, as messages say it.
+    pub fn words(&self) -> &'static str {
+        match self {
+            Stability::Stable { .. } => "stable",
+            Stability::Marginal { .. } => "marginally stable",
+            Stability::Unstable { .. } => "unstable",
+        }
+    }
+
     /// `stable`, `marginal` or `unstable`: the name `report.json` uses.
     pub fn name(&self) -> &'static str {
         match self {

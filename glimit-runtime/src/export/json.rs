@@ -255,7 +255,7 @@ pub fn controller_json(a: &crate::analysis::robust::Assessment, name: &str) -> S
             "cancellation": a.gains.cancellation,
         },
         "uncertainty_set": set,
-        "nominal_largest_real_part": finite_or_null(a.nominal_abscissa),
+        "nominal_largest_real_part": finite_or_null(a.nominal_stability.abscissa()),
         "mu": a.mu.as_ref().map(|m| serde_json::json!({
             "bound": "complex full blocks, one per parameter (covers the real set)",
             "peak_upper": m.peak_upper,

@@ -30,12 +30,12 @@ pub use robustness::{
 pub use sampled::{
     RATE_FLOOR_HZ, RATE_TOP_HZ, RateSkip, SAMPLED_LO_HZ, SampledLoop, Search, UNRESOLVED,
 };
-pub use warnings::{CONDITION_WARNING, Warning, warnings};
+pub use warnings::{CONDITION_WARNING, Warning, model_warnings, spec_warnings, warnings};
 
 use crate::analysis::cases::{Case, RunError, run};
 use crate::analysis::control::Gains;
 use crate::analysis::modes::{Mode, ModesError};
-use crate::analysis::robust::{DesignError, Ranges, UncertaintySet, assess};
+use crate::analysis::robust::{DesignError, UncertaintySet, assess};
 use crate::error::ModelError;
 use crate::matrices::Matrices;
 use crate::reference::Reference;
@@ -150,8 +150,6 @@ pub struct Report {
     pub matrices: Matrices,
     /// The controller.
     pub controller: Chosen,
-    /// The declared uncertainty set's ranges.
-    pub ranges: Ranges,
     /// What is legal but suspect.
     pub warnings: Vec<Warning>,
     /// The open-loop modes of A_p (`report` only).
@@ -204,7 +202,6 @@ impl Report {
             sampled: None,
             matrices,
             controller,
-            ranges,
         };
         let cases: &[Case] = match parts {
             Parts::Report => &Case::ALL,
@@ -235,7 +232,7 @@ impl Report {
             options.draws,
             options.seed,
         )?;
-        let robustness = Robustness::new(a, config, &report.matrices);
+        let robustness = Robustness::new(a, &report.matrices);
         if parts == Parts::Report {
             progress(Stage::Residual);
             report.residual = Some(ResidualAcceleration::new(

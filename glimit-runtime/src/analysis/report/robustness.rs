@@ -4,13 +4,11 @@
 
 use alloc::vec::Vec;
 
-use crate::analysis::control::{ClosedLoop, Controller, Loops};
-use crate::analysis::freq::{SiteResponse, db, goal, refine_peak, sites};
+use crate::analysis::control::ClosedLoop;
+use crate::analysis::freq::{Site, SiteResponse, db, goal, refine_peak};
 use crate::analysis::robust::assess::worst_excess;
 use crate::analysis::robust::travel::TravelError;
 use crate::analysis::robust::{Assessment, Verdict};
-use crate::analysis::stability::Stability;
-use crate::config::Config;
 use crate::matrices::Matrices;
 
 /// The frequencies of the transmissibility table (Hz): one per decade of the goal's band.
@@ -126,20 +124,18 @@ pub struct GoalMargin {
 /// The robustness section.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Robustness {
-    /// The assessment the section was judged from (its curves feed the files).
+    /// The assessment the section was judged from (its curves feed the files; the
+    /// stability of the nominal and open loops is its `nominal_stability` and
+    /// `open_stability`).
     pub assessment: Assessment,
-    /// The nominal closed loop.
-    pub nominal: Stability,
-    /// The open loop A_p.
-    pub open_loop: Stability,
     /// Robust stability over the set.
     pub robust: RobustStability,
     /// The travel budget, or why it has none.
     pub travel: Result<TravelVerdict, TravelError>,
     /// The transmissibility table, one row per decade.
     pub decades: Vec<DecadeRow>,
-    /// The open loop's refined peak (`None` when the open loop cannot be built).
-    pub open_peak: Option<Peak>,
+    /// The open loop's refined peak.
+    pub open_peak: Peak,
     /// The nominal closed loop's refined peak.
     pub closed_peak: Peak,
     /// The nominal margin to the goal (`None` when the nominal curve is unbounded).
@@ -158,8 +154,8 @@ fn at(grid: &[f64], values: &[f64], f: f64) -> Option<f64> {
 
 /// The refined peak of `values` (sampled on `grid`) of the worst site of `cl`.
 /// A curve with no finite value, or zero everywhere, has no peak.
-fn peak(cl: &ClosedLoop, config: &Config, grid: &[f64], values: &[f64]) -> Peak {
-    let response = SiteResponse::new(cl, &sites(config));
+fn peak(cl: &ClosedLoop, sites: &[Site], grid: &[f64], values: &[f64]) -> Peak {
+    let response = SiteResponse::new(cl, sites);
     match refine_peak(grid, values, &|f| {
         response.at(f).map(|v| v.into_iter().fold(0.0, f64::max))
     }) {
@@ -169,8 +165,8 @@ fn peak(cl: &ClosedLoop, config: &Config, grid: &[f64], values: &[f64]) -> Peak 
 }
 
 impl Robustness {
-    /// Judges `assessment` of `config`, whose nominal model is `nominal`.
-    pub fn new(assessment: Assessment, config: &Config, nominal: &Matrices) -> Robustness {
+    /// Judges `assessment`, whose nominal model is `nominal`.
+    pub fn new(assessment: Assessment, nominal: &Matrices) -> Robustness {
         let a = &assessment;
         let robust = if a.robustly_stable() {
             RobustStability::Robust
@@ -208,12 +204,15 @@ impl Robustness {
                 }
             })
             .collect();
-        let open_peak = Controller::design(nominal, &a.gains, Loops::OFF)
-            .ok()
-            .map(|k| peak(&ClosedLoop::new(nominal, &k), config, &a.grid, &a.open));
+        let open_peak = peak(
+            &ClosedLoop::new(nominal, &a.open_controller),
+            &a.sites,
+            &a.grid,
+            &a.open,
+        );
         let closed_peak = peak(
             &ClosedLoop::new(nominal, &a.controller),
-            config,
+            &a.sites,
             &a.grid,
             &worst,
         );
@@ -223,8 +222,6 @@ impl Robustness {
             margin_db: -excess,
         });
         Robustness {
-            nominal: a.nominal_stability,
-            open_loop: a.open_stability,
             robust,
             travel,
             decades,

@@ -96,16 +96,29 @@ impl Warning {
 }
 
 /// The warnings of a spec and its resolved configuration, in the order they are printed:
-/// the unused parameters, then the umbilicals, the maps' conditioning, the open loop.
+/// [`spec_warnings`], then [`model_warnings`].
 pub fn warnings(spec: &Spec, reference: &Reference) -> Vec<Warning> {
-    let mut out: Vec<Warning> = spec
-        .unused_parameters()
+    let mut out = spec_warnings(spec);
+    out.extend(model_warnings(reference));
+    out
+}
+
+/// The warnings of the spec's text alone (known before its model is built): the unused
+/// parameters.
+pub fn spec_warnings(spec: &Spec) -> Vec<Warning> {
+    spec.unused_parameters()
         .into_iter()
         .map(|p| Warning::UnusedParameter {
             name: p.name.clone(),
             location: p.location.clone(),
         })
-        .collect();
+        .collect()
+}
+
+/// The warnings of a resolved configuration: the umbilicals, the maps' conditioning, the
+/// open loop.
+pub fn model_warnings(reference: &Reference) -> Vec<Warning> {
+    let mut out = Vec::new();
     let config = reference.config();
     for (i, u) in config.umbilicals.iter().enumerate() {
         for (what, m) in [("stiffness", &u.stiffness), ("damping", &u.damping)] {

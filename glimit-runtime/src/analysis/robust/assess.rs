@@ -28,13 +28,13 @@ pub struct Assessment {
     pub gains: Gains,
     /// The controller (both loops), designed on the nominal plant.
     pub controller: Controller,
-    /// The largest real part of the nominal closed loop's eigenvalues (1/s).
-    pub nominal_abscissa: f64,
-    /// The largest real part of the open loop's (A_p's) eigenvalues (1/s).
-    pub open_abscissa: f64,
-    /// The nominal closed loop's stability ([`crate::analysis::stability`]'s rule).
+    /// The same gains with both loops open (the open loop's transmissibility and peak).
+    pub open_controller: Controller,
+    /// The nominal closed loop's stability ([`crate::analysis::stability`]'s rule), with its
+    /// largest real part.
     pub nominal_stability: Stability,
-    /// The open loop's (A_p's) stability: marginal with rigid-body modes.
+    /// The open loop's (A_p's) stability, with its largest real part: marginal with
+    /// rigid-body modes.
     pub open_stability: Stability,
     /// The LFT's block sizes, in the set's parameter order.
     pub blocks: Vec<usize>,
@@ -187,11 +187,11 @@ pub fn assess(
 ) -> Result<Assessment, AssessError> {
     let nominal = Matrices::from_reference(&Reference::new(config.clone())?);
     let controller = Controller::design(&nominal, gains, Loops::BOTH)?;
-    let open_loop = ClosedLoop::new(&nominal, &Controller::design(&nominal, gains, Loops::OFF)?);
+    let open_controller = Controller::design(&nominal, gains, Loops::OFF)?;
+    let open_loop = ClosedLoop::new(&nominal, &open_controller);
     let cl = ClosedLoop::new(&nominal, &controller);
     let eig = eigenvalues(&cl.a).map_err(super::MuCurveError::from)?;
     let open_eig = eigenvalues(&nominal.a).map_err(super::MuCurveError::from)?;
-    let nominal_abscissa = spectral_abscissa(&eig);
     let nominal_stability = Stability::of(&eig);
     let lft = Lft::new(config, set, &controller)?;
     let mu = if nominal_stability.is_stable() {
@@ -256,8 +256,7 @@ pub fn assess(
         set: set.clone(),
         gains: *gains,
         controller,
-        nominal_abscissa,
-        open_abscissa: spectral_abscissa(&open_eig),
+        open_controller,
         nominal_stability,
         open_stability: Stability::of(&open_eig),
         blocks: lft.blocks.clone(),

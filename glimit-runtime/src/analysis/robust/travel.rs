@@ -52,9 +52,14 @@ pub struct TravelBudget {
 /// Why the travel cannot be computed.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum TravelError {
-    /// The closed loop is not stable: a step response grows without bound.
-    #[error("the closed loop is unstable (largest real part {0:.3e} 1/s): the travel is unbounded")]
-    Unstable(f64),
+    /// The closed loop is not stable ([`crate::analysis::stability`]'s rule): a step
+    /// response grows without bound, or (marginal) need not settle.
+    #[error(
+        "the closed loop is {} (largest real part {:.3e} 1/s): the travel is unbounded",
+        .0.words(),
+        .0.abscissa()
+    )]
+    NotStable(crate::analysis::stability::Stability),
     /// The eigenvalues could not be computed.
     #[error(transparent)]
     Eigen(#[from] EigenError),
@@ -134,7 +139,7 @@ impl Steps {
         let eig = eigenvalues(&cl.a)?;
         let stability = crate::analysis::stability::Stability::of(&eig);
         if !stability.is_stable() {
-            return Err(TravelError::Unstable(stability.abscissa()));
+            return Err(TravelError::NotStable(stability));
         }
         // Ten time constants of the slowest mode, at least 1000 s, at most 10^6 s.
         let slowest = eig.iter().map(|l| -l.re).fold(f64::INFINITY, f64::min);
