@@ -223,6 +223,7 @@ fn matlab_builds_both_plants_with_names() {
 }
 
 #[test]
+#[ignore = "slow tier (a full report of the reference spec): cargo test --workspace -- --ignored"]
 fn report_writes_every_file_and_a_summary() {
     let dir = std::env::temp_dir().join(format!("glimit-report-test-{}", std::process::id()));
     let out = run(&[
@@ -308,6 +309,7 @@ fn report_writes_every_file_and_a_summary() {
 }
 
 #[test]
+#[ignore = "slow tier (two designs over the default set): cargo test --workspace -- --ignored"]
 fn simulate_and_freq_run_alone() {
     let dir = std::env::temp_dir().join(format!("glimit-sim-test-{}", std::process::id()));
     let out = run(&[

@@ -668,6 +668,39 @@ fn output_errors_name_the_output_not_the_spec() {
 }
 
 #[test]
+fn an_output_in_the_way_fails_before_anything_is_computed_or_written() {
+    // The report computes first and writes after; a directory standing where its last file
+    // (summary.txt) goes must stop it before the analysis, not after: no case file appears.
+    // (Were the check missing, the run would compute for minutes and still fail, but with
+    // its case files written, so the assertions below would fail.)
+    let dir = temp_dir("in-the-way");
+    for (args, first) in [
+        (
+            vec!["simulate", "specs/glimit.toml", "--case", "1"],
+            "case1.csv",
+        ),
+        (vec!["report", "specs/glimit.toml"], "model.json"),
+    ] {
+        let out_dir = dir.join(args[0]);
+        std::fs::create_dir_all(out_dir.join("summary.txt")).unwrap();
+        let mut args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        args.extend(["--out".into(), out_dir.to_string_lossy().into_owned()]);
+        let (out, _) = run_checked(&args);
+        assert_eq!(out.status.code(), Some(2));
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert!(
+            stderr.starts_with(&format!(
+                "error: {}: cannot write the output: ",
+                out_dir.join("summary.txt").display()
+            )),
+            "{stderr}"
+        );
+        assert!(!out_dir.join(first).exists(), "{first} was written");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn suspect_configurations_get_one_line_warnings_and_keep_their_exit_code() {
     let dir = temp_dir("warnings");
     let (_, stderr, code) = run_on(&dir, "reference.toml", &reference(), &["model"]);

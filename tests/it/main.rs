@@ -4,8 +4,9 @@
 //! (`tests/hygiene.rs`) and trybuild's compile-error cases (`tests/ui.rs`).
 //!
 //! The slow tier is `#[ignore]`d with its reason (`cargo test --workspace -- --ignored`,
-//! which `.ci/run` runs): the extreme corpus through every command, the re-closings of every
-//! vertex, the long fuzz runs.
+//! which `.ci/run` runs): the extreme corpus through every command, full reports through the
+//! binary, the design search over the set, assessments over every vertex, the re-closings of
+//! every vertex at 1 Hz.
 
 mod common;
 

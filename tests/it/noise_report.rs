@@ -136,6 +136,7 @@ fn default_set(config: &Config) -> UncertaintySet {
 }
 
 #[test]
+#[ignore = "slow tier (full reports with the rate search): cargo test --workspace -- --ignored"]
 fn the_verdicts_and_their_numbers_match_independent_computations() {
     // Two reports at once: the defaults, and a 100x noisier accelerometer on a controller
     // sampled at 5 Hz.
@@ -291,6 +292,7 @@ fn config_sites(config: &Config) -> Vec<String> {
 }
 
 #[test]
+#[ignore = "slow tier (full reports with the rate search): cargo test --workspace -- --ignored"]
 fn only_the_sampling_keys_leave_the_design_running() {
     // `glimit freq` with a [control] of sampling keys only: the controller is designed, and
     // the sampled line uses the keys.
@@ -405,6 +407,7 @@ fn bad_noise_and_sampling_keys_are_errors_at_their_place() {
 }
 
 #[test]
+#[ignore = "slow tier (full reports with the rate search): cargo test --workspace -- --ignored"]
 fn extreme_noise_and_sampling_finish_without_non_finite_numbers() {
     // Sampling far too slow and far too fast, the longest delay with a crawling actuator,
     // and noise figures that overflow or vanish: every section finishes and says something

@@ -2,13 +2,16 @@
 //! checked against an independent computation and tried on both sides.
 
 use std::path::Path;
+use std::sync::OnceLock;
 
 use glimit::analysis::cases::{Case, Comparison};
+use glimit::analysis::control::ClosedLoop;
 use glimit::analysis::modes::Mode;
 use glimit::analysis::report::{
-    CaseOutcome, CaseVerdict, Judgement, Model, Options, Parts, Report, Settling, Stage, Warning,
-    warnings,
+    CaseOutcome, CaseVerdict, Judgement, Model, Options, Parts, RateSkip, Report,
+    ResidualAcceleration, Robustness, Search, Settling, Stage, UNRESOLVED, Warning, warnings,
 };
+use glimit::analysis::robust::Verdict;
 use glimit::analysis::simulate::Trace;
 use glimit::analysis::stability::Stability;
 use glimit::spec::Spec;
@@ -214,38 +217,47 @@ fn judgements_against_the_goal_on_each_side() {
 }
 
 /// The reference spec with the designed gains given (no design search): a report of the
-/// freq parts, few draws.
-fn freq_report(extra: &str) -> Report {
+/// freq parts, few draws; computed once for every test of this module.
+fn freq_report() -> &'static Report {
+    static REPORT: OnceLock<Report> = OnceLock::new();
+    REPORT.get_or_init(|| {
+        let (spec, reference) = load(&designed_text());
+        let mut stages = Vec::new();
+        let r = Report::run(
+            &spec,
+            &reference,
+            Parts::Freq,
+            Options { draws: 50, seed: 1 },
+            &mut |s| stages.push(s),
+        )
+        .unwrap();
+        assert_eq!(stages, Parts::Freq.stages());
+        assert_eq!(stages, [Stage::Design, Stage::Robustness, Stage::Sampled]);
+        r
+    })
+}
+
+/// The reference spec with the designed gains in `[control]`.
+fn designed_text() -> String {
     let g = common::design::designed();
-    let text = reference_text()
+    reference_text()
         + &format!(
-            "\n[control]\nposition_hz = {}\nacceleration_hz = {}\nleak_hz = {}\ncancellation = {}\n{extra}",
+            "\n[control]\nposition_hz = {}\nacceleration_hz = {}\nleak_hz = {}\ncancellation = {}\n",
             g.position_hz, g.acceleration_hz, g.leak_hz, g.cancellation
-        );
-    let (spec, reference) = load(&text);
-    let mut stages = Vec::new();
-    let r = Report::run(
-        &spec,
-        &reference,
-        Parts::Freq,
-        Options { draws: 50, seed: 1 },
-        &mut |s| stages.push(s),
-    )
-    .unwrap();
-    assert_eq!(stages, Parts::Freq.stages());
-    assert_eq!(stages, [Stage::Design, Stage::Robustness, Stage::Sampled]);
-    r
+        )
 }
 
 #[test]
 fn the_report_decides_from_its_own_assessment_and_says_so_in_json() {
-    let r = freq_report("");
+    let r = freq_report();
     let rob = r.robustness.as_ref().unwrap();
     let a = &rob.assessment;
-    // The nominal verdict against an independent computation: the closed loop's
-    // eigenvalues all decay.
-    assert!(rob.nominal.is_stable());
-    assert!(a.nominal_abscissa < 0.0);
+    // The nominal verdict against an independent computation: nalgebra's own Schur form
+    // of the closed loop (no balancing, no stability rule) has every eigenvalue decaying.
+    assert!(a.nominal_stability.is_stable());
+    let cl = ClosedLoop::new(&r.matrices, &a.controller);
+    let eig = nalgebra::Schur::new(cl.a.clone()).complex_eigenvalues();
+    assert!(eig.iter().all(|l| l.re < 0.0), "{eig:?}");
     // The travel verdicts are the figures against the limit.
     let t = rob.travel.unwrap();
     assert_eq!(t.bias_within, t.bias <= t.limit);
@@ -269,25 +281,80 @@ fn the_report_decides_from_its_own_assessment_and_says_so_in_json() {
     );
     let verdict = &json["robustness"]["verdict"]["kind"];
     match rob.verdict {
-        glimit::analysis::robust::Verdict::MeetsRobustly { .. } => {
-            assert_eq!(verdict, "meets_robustly")
-        }
-        glimit::analysis::robust::Verdict::MeetsNominally { .. } => {
-            assert_eq!(verdict, "meets_nominally")
-        }
-        glimit::analysis::robust::Verdict::Misses { .. } => assert_eq!(verdict, "misses"),
+        Verdict::MeetsRobustly { .. } => assert_eq!(verdict, "meets_robustly"),
+        Verdict::MeetsNominally { .. } => assert_eq!(verdict, "meets_nominally"),
+        Verdict::Misses { .. } => assert_eq!(verdict, "misses"),
     }
 }
 
 #[test]
 fn a_travel_limit_below_the_travel_exceeds_it() {
-    // The same loop with a limit a tenth of its bias travel: the other side of the verdict.
-    let r = freq_report("");
-    let bias = r.robustness.unwrap().travel.unwrap().bias;
-    let r = freq_report(&format!("\n[robustness]\ntravel_limit = {}\n", bias / 10.0));
-    let t = r.robustness.as_ref().unwrap().travel.unwrap();
+    // The same assessment judged against a limit a tenth of its bias travel: the other side
+    // of the verdict (the limit changes no number of the assessment, only the judgement).
+    let r = freq_report();
+    let mut a = r.robustness.as_ref().unwrap().assessment.clone();
+    let bias = r.robustness.as_ref().unwrap().travel.unwrap().bias;
+    a.set.ranges.travel_limit = bias / 10.0;
+    let judged = Robustness::new(a, &r.matrices);
+    let t = judged.travel.unwrap();
     assert!(!t.bias_within && t.bias > t.limit, "{t:?}");
-    assert_eq!(r.to_json()["robustness"]["travel"]["bias_within"], false);
+}
+
+#[test]
+fn the_rate_search_runs_over_the_set_unless_the_continuous_loop_already_fails() {
+    let a = &freq_report().robustness.as_ref().unwrap().assessment;
+    let v = a.vertices.as_ref().unwrap();
+    assert_eq!(
+        v.stable, v.count,
+        "the designed gains keep every vertex stable"
+    );
+    assert!(matches!(Search::for_assessment(a), Search::Over(_)));
+    // Three vertices unstable in continuous time: no rate can help, and the skip says so.
+    let mut some = a.clone();
+    some.vertices.as_mut().unwrap().stable = v.count - 3;
+    assert!(matches!(
+        Search::for_assessment(&some),
+        Search::Skip(RateSkip::UnstableVertices { unstable: 3, count }) if count == v.count
+    ));
+    // An unstable nominal loop is skipped before the vertices are looked at.
+    let mut unstable = a.clone();
+    unstable.nominal_stability = Stability::Unstable { abscissa: 0.1 };
+    assert!(matches!(
+        Search::for_assessment(&unstable),
+        Search::Skip(RateSkip::NominalUnstable)
+    ));
+}
+
+#[test]
+fn a_sampled_verdict_within_rounding_of_the_unit_circle_is_not_resolved() {
+    let s = freq_report().sampled.as_ref().unwrap();
+    let st = *s.stability.as_ref().unwrap();
+    assert!(st.stable() && (1.0 - st.max_modulus) > UNRESOLVED, "{st:?}");
+    assert_eq!(s.stability_resolved(), Some(true));
+    let mut near = s.clone();
+    near.stability = Ok(glimit::analysis::sampled::Stability {
+        max_modulus: 1.0 - 1e-12,
+        ..st
+    });
+    assert_eq!(near.stability_resolved(), Some(false));
+    assert_eq!(s.rate_resolved(), None, "freq searches no rate");
+}
+
+#[test]
+fn the_residual_bias_travel_is_judged_against_the_limit_on_each_side() {
+    let (spec, reference) = load(&designed_text());
+    let r = freq_report();
+    let a = &r.robustness.as_ref().unwrap().assessment;
+    let residual =
+        ResidualAcceleration::new(&spec, reference.config(), &r.matrices, &a.controller, 0.01);
+    let travel = residual.result.as_ref().unwrap().bias_travel;
+    assert!(travel > 0.0 && travel.is_finite(), "{travel}");
+    let judged = |limit: f64| ResidualAcceleration {
+        travel_limit: limit,
+        ..residual.clone()
+    };
+    assert_eq!(judged(travel * 1.01).bias_within(), Some(true));
+    assert_eq!(judged(travel * 0.99).bias_within(), Some(false));
 }
 
 #[test]

@@ -61,6 +61,7 @@ fn svg_texts(svg: &str) -> Vec<String> {
 }
 
 #[test]
+#[ignore = "slow tier (a full report of the reference spec, shared by this module): cargo test --workspace -- --ignored"]
 fn every_plot_is_an_svg_under_300_kb_with_a_png_of_its_size_beside_it() {
     for stem in PLOTS {
         let svg_path = report().join(format!("{stem}.svg"));
@@ -79,6 +80,7 @@ fn every_plot_is_an_svg_under_300_kb_with_a_png_of_its_size_beside_it() {
 }
 
 #[test]
+#[ignore = "slow tier (a full report of the reference spec, shared by this module): cargo test --workspace -- --ignored"]
 fn tick_labels_never_read_minus_zero() {
     for stem in PLOTS {
         for t in svg_texts(&read(&format!("{stem}.svg"))) {
@@ -89,6 +91,7 @@ fn tick_labels_never_read_minus_zero() {
 }
 
 #[test]
+#[ignore = "slow tier (a full report of the reference spec, shared by this module): cargo test --workspace -- --ignored"]
 fn case_plots_have_both_models_in_the_legend_and_residual_panels() {
     for n in 1..=3 {
         let texts = svg_texts(&read(&format!("case{n}.svg")));
@@ -152,6 +155,7 @@ fn assert_units(name: &str, header: &[String]) {
 }
 
 #[test]
+#[ignore = "slow tier (a full report of the reference spec, shared by this module): cargo test --workspace -- --ignored"]
 fn case_csvs_have_units_and_every_time_step() {
     for case in [Case::DirectForce, Case::BaseSine, Case::InitialDisplacement] {
         let name = format!("case{}.csv", case.number());
@@ -175,6 +179,7 @@ fn case_csvs_have_units_and_every_time_step() {
 }
 
 #[test]
+#[ignore = "slow tier (a full report of the reference spec, shared by this module): cargo test --workspace -- --ignored"]
 fn transmissibility_csv_has_db_and_phase_beside_the_magnitude() {
     let (header, rows) = csv("transmissibility.csv");
     assert_units("transmissibility.csv", &header);
@@ -219,6 +224,7 @@ fn transmissibility_csv_has_db_and_phase_beside_the_magnitude() {
 }
 
 #[test]
+#[ignore = "slow tier (a full report of the reference spec, shared by this module): cargo test --workspace -- --ignored"]
 fn bode_csv_has_every_axis_of_both_loops() {
     let (header, rows) = csv("bode.csv");
     assert_units("bode.csv", &header);
@@ -246,6 +252,7 @@ fn bode_csv_has_every_axis_of_both_loops() {
 }
 
 #[test]
+#[ignore = "slow tier (a full report of the reference spec, shared by this module): cargo test --workspace -- --ignored"]
 fn mu_csv_has_units() {
     let (header, rows) = csv("mu.csv");
     assert_eq!(header, ["f (Hz)", "mu_upper (1)", "mu_lower (1)"]);
@@ -253,6 +260,7 @@ fn mu_csv_has_units() {
 }
 
 #[test]
+#[ignore = "slow tier (a full report of the reference spec, shared by this module): cargo test --workspace -- --ignored"]
 fn residual_and_sampled_csvs_have_units_and_are_listed_as_written() {
     let (header, rows) = csv("residual.csv");
     assert_units("residual.csv", &header);

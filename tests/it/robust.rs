@@ -58,11 +58,17 @@ fn designs() -> &'static [(PathBuf, Config, Design)] {
     })
 }
 
+/// The default design of the reference spec alone (the fast tier's tests need no other
+/// spec's design: [`designs`] runs all of them).
 fn reference_design() -> &'static (PathBuf, Config, Design) {
-    designs()
-        .iter()
-        .find(|(p, _, _)| p.ends_with("glimit.toml"))
-        .unwrap()
+    static DESIGN: OnceLock<(PathBuf, Config, Design)> = OnceLock::new();
+    DESIGN.get_or_init(|| {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml");
+        let spec = glimit::spec::Spec::from_path(&p).unwrap();
+        let config = spec.resolve_with(&[]).unwrap();
+        let d = design(&config, &Ranges::from_spec(&spec)).unwrap();
+        (p, config, d)
+    })
 }
 
 /// The TM-style hand-tuned gains: full stiffness cancellation, tuned to the nominal model.
@@ -207,6 +213,7 @@ fn on_axis(a: &DMatrix<Complex<f64>>, hz: f64) -> (f64, f64) {
 }
 
 #[test]
+#[ignore = "slow tier (assessments over every vertex of the set): cargo test --workspace -- --ignored"]
 fn mu_lower_bound_builds_a_perturbation_that_puts_a_pole_on_the_imaginary_axis() {
     let (_, config, d) = reference_design();
     let set = set_of(config);
@@ -286,6 +293,7 @@ fn where_mu_says_not_robust_the_exact_plant_in_its_direction_is_unstable() {
 }
 
 #[test]
+#[ignore = "slow tier (the design search over the set on every spec): cargo test --workspace -- --ignored"]
 fn the_default_design_is_robust_on_every_spec() {
     for (path, config, d) in designs() {
         let name = path.file_name().unwrap().to_string_lossy();
@@ -330,6 +338,7 @@ fn the_default_design_is_robust_on_every_spec() {
 }
 
 #[test]
+#[ignore = "slow tier (the design search and two assessments over every vertex): cargo test --workspace -- --ignored"]
 fn the_old_failure_modes_are_stable_with_the_default_controller_and_not_with_the_hand_tuned_one() {
     let (_, config, d) = reference_design();
     let hand = Controller::design(&nominal(config), &hand_tuned(), Loops::BOTH).unwrap();
@@ -400,6 +409,7 @@ fn the_travel_matches_a_simulation_of_the_linear_and_the_nonlinear_model() {
 }
 
 #[test]
+#[ignore = "slow tier (assessments over every vertex of the set): cargo test --workspace -- --ignored"]
 fn the_verdict_follows_independently_computed_transmissibility() {
     let (_, config, d) = reference_design();
     let set = set_of(config);
@@ -546,6 +556,7 @@ fn closed_with_channel(m: &Matrices, k: &Controller, i: usize, g: f64, tau: f64)
 }
 
 #[test]
+#[ignore = "slow tier (assessments over every vertex of the set): cargo test --workspace -- --ignored"]
 fn classical_margins_match_the_closed_loop_at_their_limits() {
     use glimit::analysis::robust::margins::margins;
     let (_, config, d) = reference_design();
@@ -604,6 +615,7 @@ fn classical_margins_match_the_closed_loop_at_their_limits() {
 }
 
 #[test]
+#[ignore = "slow tier (assessments over every vertex of the set): cargo test --workspace -- --ignored"]
 fn a_small_set_with_room_to_travel_meets_the_goal_robustly() {
     // The verdict in its positive direction: a tenth of the default set and half a metre of
     // travel let the design keep a small leak; the verdict is then checked against the

@@ -20,6 +20,7 @@ fn spec_with(name: &str, extra: &str) -> PathBuf {
 }
 
 #[test]
+#[ignore = "slow tier (the design search over the set through the binary): cargo test --workspace -- --ignored"]
 fn the_reference_spec_is_robust_with_the_default_design() {
     let out = run(&["robust", "specs/glimit.toml", "--draws", "1000"]);
     for line in [
@@ -104,6 +105,7 @@ fn full_stiffness_cancellation_is_reported_not_robust_with_its_direction() {
 }
 
 #[test]
+#[ignore = "slow tier (the design search over the set through the binary): cargo test --workspace -- --ignored"]
 fn the_controller_json_rebuilds_the_loop() {
     let out = run(&["robust", "specs/quad.toml", "--draws", "300", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
@@ -134,6 +136,7 @@ fn the_controller_json_rebuilds_the_loop() {
 }
 
 #[test]
+#[ignore = "slow tier (the design search over the set through the binary): cargo test --workspace -- --ignored"]
 fn a_set_no_controller_can_meet_is_a_clear_error() {
     // An actuator that may deliver nothing at all: no controller survives a dead module.
     let path = spec_with("dead", "\n[robustness]\nactuator_gain = [0.0, 1.0]\n");
