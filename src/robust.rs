@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use glimit::analysis::control::Gains;
 use glimit::analysis::freq::db;
 use glimit::analysis::report::{Chosen, Peak, RobustStability, Robustness};
+use glimit::analysis::robust::margins::PhaseCrossover;
 use glimit::analysis::robust::{Assessment, Points, Verdict};
 use glimit::analysis::stability::Stability;
 use glimit::spec::GainSource;
@@ -191,42 +192,53 @@ fn margin_lines(out: &mut String, a: &Assessment) {
         "classical margins of the nominal loop, broken at each actuator with the others closed:"
     );
     let names = glimit::export::control_names(a.margins.len() / 2);
-    let factor_db = |g: f64| {
-        if g.is_finite() && g > 0.0 {
-            format!("{:+.1} dB", db(g))
-        } else {
-            String::from("none")
-        }
-    };
-    let or_none = |x: f64, text: String| {
-        if x.is_finite() {
-            text
-        } else {
-            String::from("none")
-        }
+    let gain = |c: Option<&PhaseCrossover>| {
+        c.map_or(String::from("none"), |c| {
+            format!("{:+.1} dB at {:.4} Hz", db(c.gain_margin), c.hz)
+        })
     };
     for m in &a.margins {
+        let phase = m.phase().map_or(String::from("none"), |c| {
+            let mut text = format!("{:.1} deg at {:.4} Hz", c.phase_margin_deg, c.hz);
+            if c.phase_margin_deg < 0.0 && a.nominal_stability.is_stable() {
+                let _ = write!(
+                    text,
+                    " (negative, yet the loop is stable: its phase leads there, arg l = {:+.1} deg)",
+                    c.phase_margin_deg + 180.0
+                );
+            }
+            text
+        });
+        let delay = m.delay().map_or(String::from("none"), |c| {
+            format!("{:.3} s at {:.4} Hz", c.delay_margin_s, c.hz)
+        });
         let (lo, hi) = m.disk_gains();
-        let disk_gain = if m.disk >= 2.0 - 1e-9 {
+        let disk_gain = if m.disk.alpha >= 2.0 {
             String::from("any gain")
         } else {
             format!("gain {:+.1}/{:+.1} dB", db(lo), db(hi))
         };
         let _ = writeln!(
             out,
-            "  {:<5} gain margin {} / {}, phase margin {}, delay margin {}, disk margin {:.3} ({disk_gain}, phase {:.1} deg)",
+            "  {:<5} gain margin {} / {}, phase margin {phase}, delay margin {delay}, disk margin {} ({disk_gain}, phase {:.1} deg)",
             names.get(m.channel).map_or("?", |s| s.as_str()),
-            factor_db(m.gain_up.0),
-            factor_db(m.gain_down.0),
-            or_none(
-                m.phase.0,
-                format!("{:.1} deg at {:.4} Hz", m.phase.0, m.phase.1)
-            ),
-            or_none(m.delay, format!("{:.3} s", m.delay)),
-            m.disk,
+            gain(m.gain_up()),
+            gain(m.gain_down()),
+            // Truncated, not rounded: a margin is never printed larger than it is (1.9996 is
+            // 1.999, not the 2.000 of a loop that tolerates any gain).
+            number_down(m.disk.alpha, 3),
             m.disk_phase_deg()
         );
     }
+}
+
+/// `x` with `decimals` digits after the point, rounded towards zero.
+fn number_down(x: f64, decimals: i32) -> String {
+    if !x.is_finite() {
+        return String::from("none");
+    }
+    let scale = 10f64.powi(decimals);
+    format!("{:.*}", decimals as usize, (x * scale).trunc() / scale)
 }
 
 /// The travel line.

@@ -222,20 +222,6 @@ fn check_modes(modes: &[Mode]) {
 /// A margin and its frequency: the frequency is NaN exactly when there is no crossover, and
 /// then the margin is the documented `none` value; otherwise both are finite, the frequency
 /// positive.
-fn check_margin(what: &str, (margin, hz): (f64, f64), none: f64, m: &ChannelMargins) {
-    if hz.is_nan() {
-        assert_eq!(
-            margin, none,
-            "{what}: no crossover but margin {margin}: {m:?}"
-        );
-    } else {
-        assert!(
-            hz.is_finite() && hz > 0.0 && margin.is_finite() && margin != none,
-            "{what}: {m:?}"
-        );
-    }
-}
-
 fn check_margins(channels: &[ChannelMargins], n: usize) {
     assert!(
         channels.is_empty() || channels.len() == 2 * n,
@@ -244,17 +230,33 @@ fn check_margins(channels: &[ChannelMargins], n: usize) {
     );
     for (i, m) in channels.iter().enumerate() {
         assert_eq!(m.channel, i);
-        check_margin("gain up", m.gain_up, f64::INFINITY, m);
-        check_margin("gain down", m.gain_down, 0.0, m);
-        check_margin("phase", m.phase, f64::INFINITY, m);
-        assert!(m.gain_up.0 > 1.0, "gain up: {m:?}");
-        assert!((0.0..1.0).contains(&m.gain_down.0), "gain down: {m:?}");
+        for c in &m.phase_crossovers {
+            assert!(c.hz.is_finite() && c.hz > 0.0, "phase crossover: {m:?}");
+            assert!(
+                c.gain_margin > 0.0 && c.gain_margin.is_finite(),
+                "gain margin: {m:?}"
+            );
+        }
+        for c in &m.gain_crossovers {
+            assert!(c.hz.is_finite() && c.hz > 0.0, "gain crossover: {m:?}");
+            assert!(
+                c.phase_margin_deg > -180.0 && c.phase_margin_deg <= 180.0,
+                "phase: {m:?}"
+            );
+            assert!(
+                (0.0..1.0 / c.hz).contains(&c.delay_margin_s),
+                "delay (at most one period): {m:?}"
+            );
+        }
         assert!(
-            m.phase.0 == f64::INFINITY || (-180.0..=180.0).contains(&m.phase.0),
-            "phase: {m:?}"
+            m.gain_up().is_none_or(|c| c.gain_margin > 1.0),
+            "gain up: {m:?}"
         );
-        assert!(m.delay >= 0.0 && !m.delay.is_nan(), "delay: {m:?}");
-        assert!(m.disk >= 0.0 && !m.disk.is_nan(), "disk: {m:?}");
+        assert!(
+            m.gain_down().is_none_or(|c| c.gain_margin < 1.0),
+            "gain down: {m:?}"
+        );
+        assert!(m.disk.alpha >= 0.0 && !m.disk.alpha.is_nan(), "disk: {m:?}");
         let (low, high) = m.disk_gains();
         assert!(
             !low.is_nan() && !high.is_nan() && !m.disk_phase_deg().is_nan(),

@@ -564,29 +564,17 @@ fn classical_margins_match_the_closed_loop_at_their_limits() {
     let stable = |a: DMatrix<f64>| spectral_abscissa(&eigenvalues(&a).unwrap()) < 0.0;
     // The designed loop: delay margins, checked with the delay inserted (Pade 2,2).
     for mg in margins(&m, &d.controller) {
-        assert!(mg.phase.0 > 30.0 && mg.delay.is_finite(), "{mg:?}");
-        // alpha <= 2 when the loop gain vanishes at high frequency (|S - T| -> 1), to the
-        // rounding of the grid's last points.
-        assert!(mg.disk > 0.5 && mg.disk <= 2.0 + 1e-6, "{mg:?}");
+        assert!(mg.phase().unwrap().phase_margin_deg > 30.0, "{mg:?}");
+        // alpha <= 2 when the loop gain vanishes at high frequency (|S - T| -> 1 there).
+        assert!(mg.disk.alpha > 0.5 && mg.disk.alpha <= 2.0, "{mg:?}");
         let i = mg.channel;
+        let delay = mg.delay().unwrap().delay_margin_s;
         assert!(
-            stable(closed_with_channel(
-                &m,
-                &d.controller,
-                i,
-                1.0,
-                0.95 * mg.delay
-            )),
+            stable(closed_with_channel(&m, &d.controller, i, 1.0, 0.95 * delay)),
             "{mg:?}"
         );
         assert!(
-            !stable(closed_with_channel(
-                &m,
-                &d.controller,
-                i,
-                1.0,
-                1.05 * mg.delay
-            )),
+            !stable(closed_with_channel(&m, &d.controller, i, 1.0, 1.05 * delay)),
             "{mg:?}"
         );
     }
@@ -595,8 +583,8 @@ fn classical_margins_match_the_closed_loop_at_their_limits() {
     let hand = Controller::design(&m, &hand_tuned(), Loops::BOTH).unwrap();
     let mut checked = 0;
     for mg in margins(&m, &hand) {
-        if mg.gain_up.0.is_finite() {
-            let g = mg.gain_up.0;
+        if let Some(up) = mg.gain_up() {
+            let g = up.gain_margin;
             assert!(
                 stable(closed_with_channel(&m, &hand, mg.channel, 0.98 * g, 0.0)),
                 "{mg:?}"
@@ -611,6 +599,43 @@ fn classical_margins_match_the_closed_loop_at_their_limits() {
     assert!(
         checked > 0,
         "no channel of the hand-tuned loop has an upper gain margin"
+    );
+}
+
+#[test]
+fn a_leading_crossover_of_a_stable_loop_has_a_negative_phase_margin_and_a_delay_margin_elsewhere() {
+    // The hand-tuned gains (f_a = 1 Hz, a 0.1 mHz leak): every channel's |l| crosses 1 below
+    // 0.03 Hz where its phase leads, and that crossover's margin is the smallest in
+    // magnitude, so the phase margin is negative although the closed loop is stable. The
+    // delay margin is decided at another crossover, the acceleration loop's near 1 Hz, and
+    // holds there: 0.95 of it stable, 1.05 unstable (the delay inserted as a Pade 2,2).
+    use glimit::analysis::robust::margins::margins;
+    let config = common::config_of(&spec_path("glimit.toml"));
+    let m = nominal(&config);
+    let hand = Controller::design(&m, &hand_tuned(), Loops::BOTH).unwrap();
+    let stable = |a: DMatrix<f64>| spectral_abscissa(&eigenvalues(&a).unwrap()) < 0.0;
+    assert!(stable(closed_with_channel(&m, &hand, 0, 1.0, 0.0)));
+    let mut leading = 0;
+    for mg in margins(&m, &hand) {
+        let (pm, delay) = (mg.phase().unwrap(), mg.delay().unwrap());
+        if pm.phase_margin_deg >= 0.0 {
+            continue;
+        }
+        leading += 1;
+        assert!(pm.hz < 0.03 && delay.hz > 0.5, "{mg:?}");
+        let tau = delay.delay_margin_s;
+        assert!(
+            stable(closed_with_channel(&m, &hand, mg.channel, 1.0, 0.95 * tau)),
+            "{mg:?}"
+        );
+        assert!(
+            !stable(closed_with_channel(&m, &hand, mg.channel, 1.0, 1.05 * tau)),
+            "{mg:?}"
+        );
+    }
+    assert!(
+        leading >= 4,
+        "{leading} channels with a negative phase margin"
     );
 }
 

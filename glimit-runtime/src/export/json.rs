@@ -266,19 +266,50 @@ pub fn controller_json(a: &crate::analysis::robust::Assessment, name: &str) -> S
         "vertices": a.vertices.as_ref().map(sweep),
         "monte_carlo": sweep(&a.monte_carlo),
         "travel": travel,
-        "margins": a.margins.iter().map(|m| serde_json::json!({
-            "channel": super::control_names(n).get(m.channel),
-            "gain_up": finite_or_null(m.gain_up.0),
-            "gain_down": finite_or_null(m.gain_down.0),
-            "phase_deg": finite_or_null(m.phase.0),
-            "phase_crossover_hz": finite_or_null(m.phase.1),
-            "delay_s": finite_or_null(m.delay),
-            "disk": finite_or_null(m.disk),
-        })).collect::<Vec<_>>(),
+        "margins": margins_value(&a.margins),
         "robustly_stable": a.robustly_stable(),
     });
     // A `Value` has string keys only, and serde_json writes a non-finite number as null.
     serde_json::to_string_pretty(&value).expect(INFALLIBLE)
+}
+
+/// The classical margins, one object per channel, as `controller.json` and `report.json`
+/// write them (keys in docs/analysis.md): the margins a user reads first, then every
+/// crossover. "None" (no crossover, so no limit) is `null` throughout.
+pub(crate) fn margins_value(
+    channels: &[crate::analysis::robust::margins::ChannelMargins],
+) -> serde_json::Value {
+    use serde_json::{Value, json};
+    let names = super::control_names(channels.len() / 2);
+    let gain = |c: Option<&crate::analysis::robust::margins::PhaseCrossover>| {
+        c.map_or(
+            Value::Null,
+            |c| json!({ "factor": c.gain_margin, "hz": c.hz }),
+        )
+    };
+    let list: Vec<Value> = channels
+        .iter()
+        .map(|m| {
+            let (low, high) = m.disk_gains();
+            json!({
+                "channel": names.get(m.channel),
+                "gain_margin_up": gain(m.gain_up()),
+                "gain_margin_down": gain(m.gain_down()),
+                "phase_margin": m.phase().map_or(Value::Null, |c| json!({ "deg": c.phase_margin_deg, "hz": c.hz })),
+                "delay_margin": m.delay().map_or(Value::Null, |c| json!({ "s": c.delay_margin_s, "hz": c.hz })),
+                "disk_margin": {
+                    "alpha": finite_or_null(m.disk.alpha),
+                    "hz": m.disk.hz.map_or(Value::Null, finite_or_null),
+                    "gain_low": finite_or_null(low),
+                    "gain_high": finite_or_null(high),
+                    "phase_deg": finite_or_null(m.disk_phase_deg()),
+                },
+                "phase_crossovers": m.phase_crossovers.iter().map(|c| json!({ "hz": c.hz, "gain_margin": finite_or_null(c.gain_margin) })).collect::<Vec<_>>(),
+                "gain_crossovers": m.gain_crossovers.iter().map(|c| json!({ "hz": c.hz, "phase_margin_deg": c.phase_margin_deg, "delay_margin_s": c.delay_margin_s })).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    Value::Array(list)
 }
 
 fn finite_or_null(x: f64) -> serde_json::Value {

@@ -115,23 +115,6 @@ fn robustness(r: &Robustness) -> Value {
             "seed": match s.points { Points::MonteCarlo { seed } => json!(seed), Points::Vertices => Value::Null },
         })
     };
-    let margins: Vec<Value> = a
-        .margins
-        .iter()
-        .map(|m| {
-            json!({
-                "channel": m.channel,
-                "gain_up": num(m.gain_up.0),
-                "gain_up_hz": num(m.gain_up.1),
-                "gain_down": if m.gain_down.0 > 0.0 { num(m.gain_down.0) } else { Value::Null },
-                "gain_down_hz": num(m.gain_down.1),
-                "phase_deg": num(m.phase.0),
-                "phase_hz": num(m.phase.1),
-                "delay_s": num(m.delay),
-                "disk": num(m.disk),
-            })
-        })
-        .collect();
     json!({
         "set": {
             "parameters": a.set.len(),
@@ -162,7 +145,7 @@ fn robustness(r: &Robustness) -> Value {
                 })),
             }),
         },
-        "margins": margins,
+        "margins": crate::export::margins_value(&a.margins),
         "travel": match &r.travel {
             Ok(t) => json!({
                 "limit_m": num(t.limit),
