@@ -30,7 +30,7 @@ use std::time::Instant;
 use glimit::Config;
 use glimit::analysis::control::ClosedLoop;
 use glimit::analysis::eigen::{eigenvalues, spectral_abscissa};
-use glimit::analysis::freq::{Site, log_grid, sites};
+use glimit::analysis::freq::{Site, log_grid, site_map, sites};
 use glimit::analysis::robust::sweep::{monte_carlo, sweep};
 use glimit::analysis::robust::{Points, Ranges, UncertaintySet, design};
 use glimit::spec::Spec;
@@ -75,18 +75,6 @@ fn rayon_threads() -> usize {
         .and_then(|s| s.parse::<usize>().ok())
         .filter(|&n| n > 0)
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-}
-
-/// `[I, -skew(r)]` stacked over the sites (3S x 6), as `SiteResponse::new` builds it.
-fn site_map(sites: &[Site]) -> DMatrix<f64> {
-    let mut map = DMatrix::zeros(3 * sites.len(), 6);
-    for (s, site) in sites.iter().enumerate() {
-        let mut p = map.view_mut((3 * s, 0), (3, 6));
-        p.view_mut((0, 0), (3, 3)).fill_with_identity();
-        p.view_mut((0, 3), (3, 3))
-            .copy_from(&(-glimit::skew::skew(&site.r)));
-    }
-    map
 }
 
 /// Appends `m` row-major as little-endian f64.

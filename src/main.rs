@@ -17,7 +17,9 @@ use clap::{Args, Parser, Subcommand};
 use cli::summary::number;
 use glimit::analysis::cases::Case;
 use glimit::analysis::modes::Mode;
-use glimit::analysis::report::{Options, Parts, Report, model_warnings, spec_warnings};
+use glimit::analysis::report::{
+    Options, Parts, Report, layout_errors, model_warnings, spec_warnings,
+};
 use glimit::spec::Spec;
 use glimit::{Matrices, Reference};
 use nalgebra::{DMatrix, Vector3};
@@ -223,7 +225,7 @@ fn main() -> ExitCode {
 /// `glimit check`: the spec reads, resolves and validates (the model's own checks included:
 /// [`load`] builds the reference evaluator).
 fn check(args: &CheckArgs) -> Result<String, Vec<String>> {
-    let (spec, reference) = load(&args.spec, &args.set)?;
+    let (spec, reference) = load_for_control(&args.spec, &args.set)?;
     let file = args.spec.display().to_string();
     Ok(cli::check::describe(&file, &spec, reference.config()))
 }
@@ -255,7 +257,7 @@ fn output_dir(args: &ReportArgs) -> Result<PathBuf, Vec<String>> {
 
 /// `report`, `simulate` and `freq`: the library's [`Report`], then its files and summary.
 fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
-    let (spec, reference) = load(&args.spec, &args.set)?;
+    let (spec, reference) = load_for_control(&args.spec, &args.set)?;
     let file = args.spec.display().to_string();
     let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
     let dir = output_dir(args)?;
@@ -328,6 +330,31 @@ fn size(bytes: u64) -> String {
 /// reference evaluator (the model's own checks), or the error lines; prints the warnings
 /// (the library's, the spec's before its model is built), once each.
 fn load(path: &Path, set: &[(String, f64)]) -> Result<(Spec, Reference), Vec<String>> {
+    let (spec, reference) = load_model(path, set)?;
+    let file = path.display().to_string();
+    for w in model_warnings(&reference) {
+        eprintln!("warning: {}", w.line(&file));
+    }
+    Ok((spec, reference))
+}
+
+/// [`load`] for the commands that close a loop (`check` among them): a layout whose maps
+/// miss a rigid-body direction is an error, located at the first module's azimuth.
+fn load_for_control(path: &Path, set: &[(String, f64)]) -> Result<(Spec, Reference), Vec<String>> {
+    let (spec, reference) = load_model(path, set)?;
+    let errors = layout_errors(&spec, &reference);
+    if !errors.is_empty() {
+        return Err(errors.iter().map(|e| e.to_string()).collect());
+    }
+    let file = path.display().to_string();
+    for w in model_warnings(&reference) {
+        eprintln!("warning: {}", w.line(&file));
+    }
+    Ok((spec, reference))
+}
+
+/// The spec read and resolved, its own warnings printed, and its reference evaluator.
+fn load_model(path: &Path, set: &[(String, f64)]) -> Result<(Spec, Reference), Vec<String>> {
     let lines = |e: glimit::spec::SpecErrors| e.iter().map(|e| e.to_string()).collect::<Vec<_>>();
     let spec = Spec::from_path(path).map_err(lines)?;
     let config = spec.resolve_with(set).map_err(lines)?;
@@ -336,9 +363,6 @@ fn load(path: &Path, set: &[(String, f64)]) -> Result<(Spec, Reference), Vec<Str
         eprintln!("warning: {}", w.line(&file));
     }
     let reference = Reference::new(config).map_err(|e| vec![format!("{file}: {e}")])?;
-    for w in model_warnings(&reference) {
-        eprintln!("warning: {}", w.line(&file));
-    }
     Ok((spec, reference))
 }
 
@@ -520,7 +544,7 @@ fn write_matrix(out: &mut String, name: &str, m: &DMatrix<f64>, suffix: &str) {
 
 /// `glimit robust`.
 fn robust_command(args: &RobustArgs) -> Result<String, Vec<String>> {
-    let (spec, reference) = load(&args.spec, &args.set)?;
+    let (spec, reference) = load_for_control(&args.spec, &args.set)?;
     let file = args.spec.display().to_string();
     let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
     let steps = cli::progress::Steps::new(Parts::Robust.stages().len());

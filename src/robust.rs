@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use glimit::analysis::control::Gains;
 use glimit::analysis::freq::db;
-use glimit::analysis::report::{Chosen, Peak, RobustStability, Robustness};
+use glimit::analysis::report::{Chosen, GoalMargin, Peak, RobustStability, Robustness};
 use glimit::analysis::robust::margins::PhaseCrossover;
 use glimit::analysis::robust::{Assessment, Points, Verdict};
 use glimit::analysis::stability::Stability;
@@ -63,7 +63,7 @@ fn db_text(x: Option<f64>) -> String {
 }
 
 /// The verdict line.
-pub fn verdict_line(v: &Verdict) -> String {
+pub fn verdict_line(v: &Verdict, worst: Option<&GoalMargin>) -> String {
     match *v {
         Verdict::MeetsRobustly { margin_db } => format!(
             "verdict: meets the goal robustly (0.01-10 Hz: the envelope of every draw stays under the goal, smallest margin {margin_db:.1} dB)"
@@ -78,7 +78,8 @@ pub fn verdict_line(v: &Verdict) -> String {
             String::from("verdict: misses the goal (the nominal closed loop is unstable)")
         }
         Verdict::Misses { hz, by_db } => format!(
-            "verdict: misses the goal (the nominal closed loop misses by {by_db:.1} dB at {hz:.4} Hz)"
+            "verdict: misses the goal (the nominal closed loop misses by {by_db:.1} dB at {hz:.4} Hz{})",
+            worst.map_or(String::new(), |m| format!(", {}", where_text(m)))
         ),
     }
 }
@@ -112,7 +113,11 @@ pub fn summary(r: &Robustness) -> String {
     margin_lines(&mut out, a);
     travel_line(&mut out, r);
     transmissibility_lines(&mut out, r);
-    let _ = writeln!(out, "{}", verdict_line(&r.verdict));
+    let _ = writeln!(
+        out,
+        "{}",
+        verdict_line(&r.verdict, r.nominal_margin.as_ref())
+    );
     out
 }
 
@@ -292,7 +297,7 @@ fn transmissibility_lines(out: &mut String, r: &Robustness) {
         text("open loop", &r.open_peak),
         text("closed loop", &r.closed_peak)
     );
-    if let Some(m) = r.nominal_margin {
+    if let Some(m) = &r.nominal_margin {
         // A negative margin is a miss: where it misses most, not where it comes closest.
         let at = if m.margin_db < 0.0 {
             "misses most at"
@@ -301,8 +306,26 @@ fn transmissibility_lines(out: &mut String, r: &Robustness) {
         };
         let _ = writeln!(
             out,
-            "nominal margin to the goal, 0.01-10 Hz: {:.1} dB ({at} {:.4} Hz)",
-            m.margin_db, m.hz
+            "nominal margin to the goal, 0.01-10 Hz: {:.1} dB ({at} {:.4} Hz, {})",
+            m.margin_db,
+            m.hz,
+            where_text(m)
         );
     }
+}
+
+/// `at accelerometer 3, base acceleration along z`: the worst site and the base direction
+/// (`mostly along` below 99 % of the direction, the components beside it below 90 %).
+fn where_text(m: &GoalMargin) -> String {
+    let (axis, share) = m.main_axis();
+    let axis = ["x", "y", "z"][axis];
+    let along = if share >= 0.99 {
+        format!("along {axis}")
+    } else if share >= 0.9 {
+        format!("mostly along {axis}")
+    } else {
+        let [x, y, z] = m.direction;
+        format!("along |x, y, z| = {x:.2}, {y:.2}, {z:.2}")
+    };
+    format!("{}, base acceleration {along}", m.site)
 }

@@ -21,7 +21,9 @@ use std::path::{Path, PathBuf};
 use glimit::Matrices;
 use glimit::analysis::cases::{Case, Comparison};
 use glimit::analysis::control::ClosedLoop;
-use glimit::analysis::freq::{Point, db, goal, log_grid, response, transmissibility};
+use glimit::analysis::freq::{
+    CmResponse, Point, at_centre_of_mass, db, goal, log_grid, transmissibility,
+};
 use glimit::analysis::report::{Parts, Report};
 use glimit::analysis::robust::Assessment;
 use nalgebra::{Complex, Vector3};
@@ -120,6 +122,12 @@ pub fn write_all(
     };
     // Plot and CSV errors name the directory; anything else is not an output error.
     let in_dir = |e: Error| WriteError::Output(dir.to_path_buf(), e);
+    // Every figure says which spec and which controller it shows.
+    let caption = format!(
+        "{}: {}",
+        report.name,
+        crate::robust::controller_line(&report.controller)
+    );
     if report.modes.is_some() {
         let json =
             glimit::export::json_with_meta(&report.matrices, meta).map_err(WriteError::Export)?;
@@ -128,18 +136,18 @@ pub fn write_all(
         named(dir.join("model.m"), m)?;
     }
     for c in &report.cases {
-        write_case(&c.comparison, report.matrices.module_count(), dir).map_err(in_dir)?;
+        write_case(&c.comparison, report.matrices.module_count(), dir, &caption).map_err(in_dir)?;
     }
     if let Some(r) = &report.robustness {
-        freq(&report.matrices, &r.assessment, dir).map_err(in_dir)?;
+        freq(&report.matrices, &r.assessment, dir, &caption).map_err(in_dir)?;
         let json = glimit::export::controller_json(&r.assessment, &report.name);
         named(dir.join("controller.json"), json + "\n")?;
     }
     if let Some(r) = &report.residual {
-        noise::write_residual(r, dir).map_err(in_dir)?;
+        noise::write_residual(r, dir, &caption).map_err(in_dir)?;
     }
     if let Some(s) = &report.sampled {
-        noise::write_sampled(s, dir).map_err(in_dir)?;
+        noise::write_sampled(s, dir, &caption).map_err(in_dir)?;
     }
     // A JSON value's pretty form (`{:#}`) cannot fail.
     named(dir.join("report.json"), format!("{:#}\n", report.to_json()))?;
@@ -147,7 +155,12 @@ pub fn write_all(
 }
 
 /// Writes one case's CSV, SVG and PNG into `dir`.
-pub fn write_case(cmp: &Comparison, module_count: usize, dir: &Path) -> Result<(), Error> {
+pub fn write_case(
+    cmp: &Comparison,
+    module_count: usize,
+    dir: &Path,
+    caption: &str,
+) -> Result<(), Error> {
     // The sensor outputs y_s = [dP; A] (4N): names and SI units, from the contract.
     let signals = glimit::contract::sensor_outputs(module_count);
     let stem = format!("case{}", cmp.case.number());
@@ -159,6 +172,7 @@ pub fn write_case(cmp: &Comparison, module_count: usize, dir: &Path) -> Result<(
         },
         dir,
         &stem,
+        caption,
     )?;
     Ok(())
 }
@@ -393,9 +407,13 @@ impl Figure for CaseFigure<'_> {
                     .iter()
                     .filter(|v| v.is_finite())
                     .fold(0.0f64, |a, v| a.max(v.abs()));
-                let u = plot::unit_for(peak, units);
+                // In the axis's unit, so that the legend and the axis read alike.
                 entries.push(Entry::line(
-                    format!("{name}: {} {}", significant(peak * u.factor, 3), u.symbol),
+                    format!(
+                        "{name}: {} {}",
+                        significant(peak * unit.factor, 3),
+                        unit.symbol
+                    ),
                     colour(k).stroke_width(2),
                 ));
             }
@@ -440,45 +458,16 @@ fn db_floored(x: f64) -> f64 {
 /// The lowest dB written or drawn.
 const FLOOR_DB: f64 = -200.0;
 
-/// The frequency response at the centre of mass at one frequency: base acceleration R0''
-/// (inertial axes, m/s^2) to the platform's inertial acceleration there.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct AtCm {
-    /// T_ii: translational acceleration along i per base acceleration along i (the diagonal
-    /// of the 3x3 transmissibility `[I, -r_c~] G`, G the closed loop's response of the
-    /// origin's translational and angular acceleration).
-    translation: [Complex<f64>; 3],
-    /// `[i][j]`: angular acceleration about i (rad/s^2) per base acceleration along j (m/s^2).
-    rotation: [[Complex<f64>; 3]; 3],
-}
-
-/// The response of `cl` at the centre of mass `cm` on `grid`; `None` at a pole.
-fn at_cm(cl: &ClosedLoop, cm: &Vector3<f64>, grid: &[f64]) -> Vec<Option<AtCm>> {
-    let skew = glimit::skew::skew(cm).map(|x| Complex::new(x, 0.0));
-
-    grid.iter()
-        .map(|&hz| {
-            let g = response(cl, hz)?;
-            let origin = g.fixed_view::<3, 3>(0, 0).into_owned();
-            let angular = g.fixed_view::<3, 3>(3, 0).into_owned();
-            // a_cm = a_o + alpha x r_c = a_o - r_c~ alpha.
-            let t = origin - skew * angular;
-            Some(AtCm {
-                translation: [t[(0, 0)], t[(1, 1)], t[(2, 2)]],
-                rotation: std::array::from_fn(|i| std::array::from_fn(|j| angular[(i, j)])),
-            })
-        })
-        .collect()
-}
-
-/// The phase (deg) of each value, unwrapped along the sequence (no jump above 180 deg
-/// between neighbours, gaps bridged) and shifted by whole turns so that the median phase lies
-/// in (-180, 180]; NaN where there is no value or it is zero.
+/// The phase (deg) of a sampled response, unwrapped from its lowest frequency, where it lies
+/// in (-180, 180], so that it moves continuously and starts within one turn; blank (NaN)
+/// where there is no response and where the magnitude is below the [`FLOOR_DB`] floor the
+/// magnitude is drawn at (a phase there is rounding, not a response).
 fn unwrapped_phase(values: &[Option<Complex<f64>>]) -> Vec<f64> {
     let mut out = Vec::with_capacity(values.len());
     let mut last: Option<f64> = None;
+    let floor = 10f64.powf(FLOOR_DB / 20.0);
     for v in values {
-        match v.filter(|z| z.norm() > 0.0 && z.re.is_finite() && z.im.is_finite()) {
+        match v.filter(|z| z.norm() > floor && z.re.is_finite() && z.im.is_finite()) {
             Some(z) => {
                 let mut p = z.arg().to_degrees();
                 if let Some(prev) = last {
@@ -488,16 +477,6 @@ fn unwrapped_phase(values: &[Option<Complex<f64>>]) -> Vec<f64> {
                 out.push(p);
             }
             None => out.push(f64::NAN),
-        }
-    }
-    // The whole curve shifted by turns so that its median lies within (-180, 180] deg.
-    let mut finite: Vec<f64> = out.iter().copied().filter(|p| p.is_finite()).collect();
-    if !finite.is_empty() {
-        finite.sort_by(f64::total_cmp);
-        let median = finite[finite.len() / 2];
-        let turns = 360.0 * ((median - 180.0) / 360.0).ceil();
-        for p in &mut out {
-            *p -= turns;
         }
     }
     out
@@ -523,13 +502,13 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 /// The transmissibility of the robustness assessment (open loop, nominal closed loop at every
 /// site, the Monte Carlo envelope, the goal), the Bode plots per axis at the centre of mass,
 /// mu, and the direct force response, as CSV, SVG and PNG.
-pub fn freq(matrices: &Matrices, r: &Assessment, dir: &Path) -> Result<(), Error> {
+pub fn freq(matrices: &Matrices, r: &Assessment, dir: &Path, caption: &str) -> Result<(), Error> {
     // The centre of mass is the assessment's first site.
     let cm = r.sites.first().map_or_else(Vector3::zeros, |s| s.r);
     let closed = ClosedLoop::new(matrices, &r.controller);
     let open = ClosedLoop::new(matrices, &r.open_controller);
-    let nominal = at_cm(&closed, &cm, &r.grid);
-    let open_cm = at_cm(&open, &cm, &r.grid);
+    let nominal = at_centre_of_mass(&closed, &cm, &r.grid);
+    let open_cm = at_centre_of_mass(&open, &cm, &r.grid);
     let (worst, envelope) = (r.nominal_worst(), r.envelope());
     std::fs::write(
         dir.join("transmissibility.csv"),
@@ -557,6 +536,7 @@ pub fn freq(matrices: &Matrices, r: &Assessment, dir: &Path) -> Result<(), Error
         },
         dir,
         "transmissibility",
+        caption,
     )?;
     plot::write(
         &BodeFigure {
@@ -566,6 +546,7 @@ pub fn freq(matrices: &Matrices, r: &Assessment, dir: &Path) -> Result<(), Error
         },
         dir,
         "bode",
+        caption,
     )?;
     let grid = log_grid(HZ.0, HZ.1, 25);
     let direct = |cl: &ClosedLoop| -> Vec<(f64, f64)> {
@@ -581,6 +562,7 @@ pub fn freq(matrices: &Matrices, r: &Assessment, dir: &Path) -> Result<(), Error
         },
         dir,
         "direct",
+        caption,
     )?;
     Ok(())
 }
@@ -592,7 +574,7 @@ fn transmissibility_csv(
     r: &Assessment,
     worst: &[f64],
     envelope: &[f64],
-    nominal: &[Option<AtCm>],
+    nominal: &[Option<CmResponse>],
 ) -> String {
     let mut csv = String::from("f (Hz)");
     let mut columns: Vec<String> = vec!["open_loop_worst".into()];
@@ -650,7 +632,7 @@ fn transmissibility_csv(
 
 /// `bode.csv`: per frequency, the nominal closed loop's and the open loop's response at the
 /// centre of mass, every entry as magnitude, dB and unwrapped phase.
-fn bode_csv(grid: &[f64], nominal: &[Option<AtCm>], open: &[Option<AtCm>]) -> String {
+fn bode_csv(grid: &[f64], nominal: &[Option<CmResponse>], open: &[Option<CmResponse>]) -> String {
     let mut csv = String::from("f (Hz)");
     let mut series: Vec<Vec<Option<Complex<f64>>>> = Vec::new();
     for (name, set) in [("closed", nominal), ("open", open)] {
@@ -741,10 +723,12 @@ impl Figure for SingularValues<'_> {
             .map(|(label, c)| Entry::line(*label, c.style))
             .collect();
         entries.push(Entry::note(""));
-        entries.push(Entry::note("envelope: largest over the"));
+        // The wording of the summary, the CSV's header and docs/analysis.md.
+        entries.push(Entry::note("envelope: over the stable"));
         entries.push(Entry::note(format!(
-            "stable Monte Carlo draws ({})",
-            self.r.monte_carlo.stable
+            "draws ({}) and vertices ({})",
+            self.r.monte_carlo.stable,
+            self.r.vertices.as_ref().map_or(0, |v| v.stable)
         )));
         entries.push(Entry::note("goal: Calhoun & Hampton 2002"));
         let panel = FreqPanel {
@@ -817,16 +801,16 @@ impl Figure for Direct {
 /// the umbilicals), closed loop.
 struct BodeFigure<'a> {
     grid: &'a [f64],
-    nominal: &'a [Option<AtCm>],
-    open: &'a [Option<AtCm>],
+    nominal: &'a [Option<CmResponse>],
+    open: &'a [Option<CmResponse>],
 }
 
 impl BodeFigure<'_> {
     /// Magnitude (dB) and unwrapped phase (deg) curves of one entry.
     fn curves(
         &self,
-        set: &[Option<AtCm>],
-        pick: impl Fn(&AtCm) -> Complex<f64>,
+        set: &[Option<CmResponse>],
+        pick: impl Fn(&CmResponse) -> Complex<f64>,
         style: ShapeStyle,
     ) -> (Curve, Curve) {
         let z: Vec<Option<Complex<f64>>> = set.iter().map(|p| p.as_ref().map(&pick)).collect();

@@ -148,7 +148,7 @@ pub fn residual_summary(part: &ResidualAcceleration) -> String {
 
 /// Writes `residual.csv`, `.svg` and `.png` (or removes stale ones when there is no
 /// residual).
-pub fn write_residual(part: &ResidualAcceleration, dir: &Path) -> Result<(), Error> {
+pub fn write_residual(part: &ResidualAcceleration, dir: &Path, caption: &str) -> Result<(), Error> {
     let Ok(r) = &part.result else {
         for ext in ["csv", "svg", "png"] {
             std::fs::remove_file(dir.join(format!("residual.{ext}"))).ok();
@@ -163,6 +163,7 @@ pub fn write_residual(part: &ResidualAcceleration, dir: &Path) -> Result<(), Err
         },
         dir,
         "residual",
+        caption,
     )?;
     Ok(())
 }
@@ -448,7 +449,7 @@ pub fn sampled_summary(part: &SampledLoop) -> String {
 
 /// Writes `sampled.csv`, `.svg` and `.png` (or removes stale ones when the comparison
 /// was not made).
-pub fn write_sampled(part: &SampledLoop, dir: &Path) -> Result<(), Error> {
+pub fn write_sampled(part: &SampledLoop, dir: &Path, caption: &str) -> Result<(), Error> {
     let Some(Ok(c)) = &part.comparison else {
         for ext in ["csv", "svg", "png"] {
             std::fs::remove_file(dir.join(format!("sampled.{ext}"))).ok();
@@ -464,6 +465,7 @@ pub fn write_sampled(part: &SampledLoop, dir: &Path) -> Result<(), Error> {
         },
         dir,
         "sampled",
+        caption,
     )?;
     Ok(())
 }

@@ -82,21 +82,46 @@ pub trait Figure {
         DB::ErrorType: 'static;
 }
 
-/// Writes `figure` as `dir/stem.svg` and `dir/stem.png`. A file that cannot be written is an
+/// The height of the caption strip above every figure (figure pixels).
+const CAPTION: u32 = 24;
+
+/// Draws `caption` (the spec and the controller) in a strip across the top of `root`, then
+/// `figure` below it.
+fn draw_captioned<DB: DrawingBackend>(
+    figure: &impl Figure,
+    caption: &str,
+    root: &DrawingArea<DB, Shift>,
+    s: Scale,
+) -> Result<(), Error>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let (top, rest) = root.split_vertically(s.u(CAPTION));
+    top.draw(&Text::new(
+        caption.to_string(),
+        (s.px(12), s.px(CAPTION as i32 / 2 + 2)),
+        left_centred(s.u(TICK)),
+    ))?;
+    figure.draw(&rest, s)
+}
+
+/// Writes `figure` as `dir/stem.svg` and `dir/stem.png`, with `caption` (the spec's name
+/// and the controller) in a strip above it. A file that cannot be written is an
 /// [`std::io::Error`] that names it.
-pub fn write(figure: &impl Figure, dir: &Path, stem: &str) -> Result<(), Error> {
+pub fn write(figure: &impl Figure, dir: &Path, stem: &str, caption: &str) -> Result<(), Error> {
     register_font()?;
     let unwritable = |path: &Path, e: &dyn std::fmt::Display| -> Error {
         Box::new(std::io::Error::other(format!("{}: {e}", path.display())))
     };
     let (w, h) = figure.size();
+    let h = h + CAPTION;
     let svg = dir.join(format!("{stem}.svg"));
     let mut text = String::new();
     {
         let s = SVG_SCALE;
         let root = SVGBackend::with_string(&mut text, (s.u(w), s.u(h))).into_drawing_area();
-        root.fill(&WHITE)?;
-        figure.draw(&root, s)?;
+        draw_captioned(figure, caption, &root, s)?;
         root.present()?;
     }
     // Shown at the figure's size; the viewBox keeps the drawing's coordinates.
@@ -113,8 +138,7 @@ pub fn write(figure: &impl Figure, dir: &Path, stem: &str) -> Result<(), Error> 
     let mut big = vec![0u8; 3 * bw as usize * bh as usize];
     {
         let root = BitMapBackend::with_buffer(&mut big, (bw, bh)).into_drawing_area();
-        root.fill(&WHITE)?;
-        figure.draw(&root, s)?;
+        draw_captioned(figure, caption, &root, s)?;
         root.present()?;
     }
     let small = downsample(&big, (w, h), s.0);

@@ -730,12 +730,38 @@ fn suspect_configurations_get_one_line_warnings_and_keep_their_exit_code() {
         .find(|(name, _)| name == "near-colocated")
         .unwrap()
         .1;
+    // Colocated to 1e-9 m in y and at one x: z and pitch coincide at every module, so each
+    // map misses directions (rank 3 of 6), said as such, not as a condition number.
     let (_, stderr, code) = run_on(&dir, "colocated.toml", &colocated, &["model"]);
     assert_eq!(code, Some(0));
     assert!(
-        stderr.contains("map is ill-conditioned (condition number"),
+        stderr.contains("the position sensors cannot see the platform")
+            && stderr.contains("has rank 3 of 6")
+            && !stderr.contains("ill-conditioned"),
         "{stderr}"
     );
+    // 1e-8 m apart in x and y: full rank, but a condition number near 1e9: ill-conditioned.
+    let mut near = reference();
+    for (from, to) in [
+        ("[-0.110, 0.190526, 0.0]", "[0.22000001, 1e-8, 0.0]"),
+        ("[-0.110, -0.190526, 0.0]", "[0.22000001, -1e-8, 0.0]"),
+        ("[-0.100, 0.173205, 0.030]", "[0.20000001, 1e-8, 0.030]"),
+        ("[-0.100, -0.173205, 0.030]", "[0.20000001, -1e-8, 0.030]"),
+        ("[-0.120, 0.207846, -0.020]", "[0.24000001, 1e-8, -0.020]"),
+        ("[-0.120, -0.207846, -0.020]", "[0.24000001, -1e-8, -0.020]"),
+    ] {
+        near = near.replace(from, to);
+    }
+    let (_, stderr, code) = run_on(&dir, "near.toml", &near, &["model"]);
+    assert_eq!(code, Some(0));
+    assert_eq!(
+        stderr
+            .matches("map is ill-conditioned (condition number")
+            .count(),
+        3,
+        "{stderr}"
+    );
+    assert!(!stderr.contains("cannot"), "{stderr}");
     let (_, stderr, code) = run_on(
         &dir,
         "theta.toml",

@@ -11,10 +11,9 @@ use common::design::{designed, reference};
 use std::time::Instant;
 
 use glimit::analysis::control::{ClosedLoop, Controller, Gains, Loops};
-use glimit::analysis::freq::{SiteResponse, max_sv3, sites};
+use glimit::analysis::freq::{SiteResponse, max_sv3, site_map, sites};
 use glimit::analysis::noise::{
     BAND_RANGE, NoiseError, NoiseLoop, NoiseModel, Plant, Psd, Requirement, Source, residual,
-    site_map,
 };
 use glimit::analysis::robust::travel::MICRO_G;
 

@@ -375,3 +375,42 @@ fn case_one_needs_no_controller_and_runs_only_its_case() {
         matches!(r.cases[0].verdict, CaseVerdict::Compared { worst_relative } if worst_relative < 0.05)
     );
 }
+
+#[test]
+fn the_worst_point_names_the_site_and_the_base_direction_it_comes_from() {
+    // Independently: the dense closed-loop response at the margin's frequency, mapped to
+    // every site by a_r = a_o + alpha x r, its largest singular value per site, and the right
+    // singular vector of the worst.
+    use nalgebra::Complex;
+    let report = freq_report();
+    let r = report.robustness.as_ref().unwrap();
+    let m = r.nominal_margin.as_ref().unwrap();
+    let a = &r.assessment;
+    let cl = ClosedLoop::new(&report.matrices, &a.controller);
+    let g = glimit::analysis::freq::response(&cl, m.hz).unwrap();
+    let at_site = |p: &nalgebra::Vector3<f64>| {
+        let skew = glimit::skew::skew(p).map(|x| Complex::new(x, 0.0));
+        let lin = g.view((0, 0), (3, 3)).into_owned();
+        let ang = g.view((3, 0), (3, 3)).into_owned();
+        lin - skew * ang
+    };
+    let (worst, t) = a
+        .sites
+        .iter()
+        .map(|s| (s, at_site(&s.r)))
+        .max_by(|x, y| {
+            let sx = x.1.singular_values().max();
+            let sy = y.1.singular_values().max();
+            sx.total_cmp(&sy)
+        })
+        .unwrap();
+    assert_eq!(m.site, worst.name);
+    let svd = t.svd(false, true);
+    let k = svd.singular_values.imax();
+    let v = svd.v_t.unwrap().row(k).map(|z| z.norm());
+    for i in 0..3 {
+        assert!((m.direction[i] - v[i]).abs() < 1e-6, "{m:?} vs {v}");
+    }
+    let norm: f64 = m.direction.iter().map(|x| x * x).sum();
+    assert!((norm - 1.0).abs() < 1e-9, "{m:?}");
+}

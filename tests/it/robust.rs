@@ -50,7 +50,7 @@ fn designs() -> &'static [(PathBuf, Config, Design)] {
             .map(|p| {
                 let spec = glimit::spec::Spec::from_path(&p).unwrap();
                 let config = spec.resolve_with(&[]).unwrap();
-                let d = design(&config, &Ranges::from_spec(&spec))
+                let d = design(&config, &spec.ranges())
                     .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
                 (p, config, d)
             })
@@ -66,7 +66,7 @@ fn reference_design() -> &'static (PathBuf, Config, Design) {
         let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml");
         let spec = glimit::spec::Spec::from_path(&p).unwrap();
         let config = spec.resolve_with(&[]).unwrap();
-        let d = design(&config, &Ranges::from_spec(&spec)).unwrap();
+        let d = design(&config, &spec.ranges()).unwrap();
         (p, config, d)
     })
 }

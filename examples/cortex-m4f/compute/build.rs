@@ -12,9 +12,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::{env, fs};
 
-use glimit::analysis::control::{Controller, Gains, Loops};
+use glimit::analysis::control::{Controller, Loops};
 use glimit::analysis::noise::Plant;
-use glimit::analysis::robust::Ranges;
 use glimit::analysis::sampled::{DiscreteLoop, Sampling, tustin};
 use glimit::nalgebra::{DMatrix, DVector};
 use glimit::spec::{GainSource, Spec};
@@ -65,7 +64,7 @@ fn main() {
         .unwrap_or_else(|e| panic!("{SPEC}: {e}"));
     let reference = Reference::new(config.clone()).expect("the reference spec's model");
     let nominal = Matrices::from_reference(&reference);
-    let ranges = Ranges::from_spec(&spec);
+    let ranges = spec.ranges();
     let chosen = spec
         .controller(&config, &ranges)
         .expect("the controller of the reference spec");

@@ -190,7 +190,7 @@ impl Comparison {
 }
 
 /// Why a case cannot run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum RunError {
     /// The controller cannot be built.
     #[error(transparent)]

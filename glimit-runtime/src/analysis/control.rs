@@ -118,7 +118,7 @@ pub struct Controller {
 }
 
 /// Why a controller cannot be built.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum ControlError {
     /// Fewer than three modules: 2N < 6 actuators cannot command six DOF.
     #[error(
@@ -128,22 +128,153 @@ pub enum ControlError {
         n = 2 * .0
     )]
     TooFewActuators(usize),
-    /// A sensor or actuator map is rank-deficient.
-    #[error("the {0} map is rank-deficient: the six DOF cannot be resolved")]
-    RankDeficient(&'static str),
+    /// A sensor or actuator map is rank-deficient: a rigid-body direction it does not reach.
+    #[error("{0}: the six DOF cannot be resolved")]
+    RankDeficient(Unreached),
 }
 
-fn pinv(m: &DMatrix<f64>, what: &'static str) -> Result<DMatrix<f64>, ControlError> {
+/// The singular value, relative to the largest, below which a map is taken as rank-deficient.
+pub const RANK_RELATIVE: f64 = 1e-9;
+
+/// The rigid-body coordinates `X = [x y z theta_x theta_y theta_z]` as messages name them.
+const DOF: [&str; 6] = [
+    "translation along x",
+    "translation along y",
+    "translation along z",
+    "rotation about x (theta_x)",
+    "rotation about y (theta_y)",
+    "rotation about z (theta_z)",
+];
+
+/// A rigid-body direction one of the controller's maps does not reach: a motion the position
+/// sensors or the accelerometers cannot see (a null vector of T_X^P or T_X^A), or one along
+/// which the actuators do no work (a null vector of `(M_X B_2p)^T`, B_2p's lower half).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Unreached {
+    /// The map's name in messages (`position-sensor`, `accelerometer`, `actuator`).
+    pub map: &'static str,
+    /// Its rank (below 6), counting singular values above [`RANK_RELATIVE`] of the largest.
+    pub rank: usize,
+    /// The unreached direction in `X`, a unit vector (its largest entry positive).
+    pub direction: [f64; 6],
+}
+
+impl Unreached {
+    /// The rigid-body coordinate the direction is (index into `X`), when one holds at least
+    /// 99 % of it; `None` for a mixture.
+    pub fn axis(&self) -> Option<usize> {
+        (0..6).find(|&i| self.direction[i] * self.direction[i] >= 0.99)
+    }
+
+    /// `T_X^P`, `T_X^A` or `B_2p`: the TM's symbol of the map.
+    pub fn symbol(&self) -> &'static str {
+        match self.map {
+            "position-sensor" => "T_X^P (eq. 74)",
+            "accelerometer" => "T_X^A (eq. 69)",
+            _ => "B_2p (eq. 76)",
+        }
+    }
+}
+
+impl core::fmt::Display for Unreached {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let verb = match self.map {
+            "position-sensor" => "the position sensors cannot see",
+            "accelerometer" => "the accelerometers cannot sense",
+            _ => "the actuators cannot drive",
+        };
+        match self.axis() {
+            Some(i) => write!(f, "{verb} the platform's {}", DOF[i])?,
+            None => {
+                write!(
+                    f,
+                    "{verb} the platform along [x y z theta_x theta_y theta_z] = ["
+                )?;
+                for (i, c) in self.direction.iter().enumerate() {
+                    write!(f, "{}{c:.3}", if i == 0 { "" } else { ", " })?;
+                }
+                write!(f, "]")?;
+            }
+        }
+        write!(
+            f,
+            ": the {} map {} has rank {} of 6",
+            self.map,
+            self.symbol(),
+            self.rank
+        )
+    }
+}
+
+/// Every rigid-body direction the three maps the controller inverts do not reach, in the
+/// order position sensors, accelerometers, actuators (one entry per missing direction); empty
+/// when each map has rank 6. Their pseudo-inverses exist exactly then.
+pub fn unreached(m: &Matrices) -> Vec<Unreached> {
+    let mut out = Vec::new();
+    for map in &MAPS {
+        let t = map.of(m);
+        // A motion v the sensor maps (2N x 6) do not see: T v = 0. For the actuator map
+        // (6 x 2N, X'' per u = M_X^-1 T_f^T), a motion along which the actuators do no
+        // work: T_f v = (M_X B)^T v = 0 (the same rank, M_X being invertible, and a
+        // direction in the coordinates of motion rather than of acceleration per force).
+        let six = if map.key == "b2" {
+            (&m.mass_matrix * t).transpose()
+        } else {
+            t
+        };
+        let svd = six.clone().svd(false, true);
+        let v_t = svd.v_t.as_ref().expect("requested");
+        let smax = svd.singular_values.max();
+        let mut directions: Vec<(f64, [f64; 6])> = Vec::new();
+        // With fewer rows than 6 (N < 3), the missing directions are beyond the SVD's thin
+        // factors; those layouts are refused before (too few actuators).
+        for (k, sv) in svd.singular_values.iter().enumerate() {
+            if sv.is_nan() || *sv <= RANK_RELATIVE * smax {
+                let mut d = [0.0; 6];
+                for (i, x) in d.iter_mut().enumerate() {
+                    *x = v_t[(k, i)];
+                }
+                directions.push((*sv, d));
+            }
+        }
+        let rank = 6 - directions.len();
+        for (_, mut d) in directions {
+            let big = d
+                .iter()
+                .copied()
+                .fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
+            if big < 0.0 {
+                d.iter_mut().for_each(|x| *x = -*x);
+            }
+            out.push(Unreached {
+                map: map.name,
+                rank,
+                direction: d,
+            });
+        }
+    }
+    out
+}
+
+fn pinv(m: &DMatrix<f64>, what: &Map, all: &Matrices) -> Result<DMatrix<f64>, ControlError> {
+    let unreached_here = || {
+        let u = unreached(all).into_iter().find(|u| u.map == what.name);
+        ControlError::RankDeficient(u.unwrap_or(Unreached {
+            map: what.name,
+            rank: 0,
+            direction: [f64::NAN; 6],
+        }))
+    };
     let svd = m.clone().svd(true, true);
     let (smax, smin) = svd
         .singular_values
         .iter()
         .fold((0.0f64, f64::INFINITY), |(a, b), s| (a.max(*s), b.min(*s)));
-    if smin.is_nan() || smin <= 1e-9 * smax {
-        return Err(ControlError::RankDeficient(what));
+    if smin.is_nan() || smin <= RANK_RELATIVE * smax {
+        return Err(unreached_here());
     }
     svd.pseudo_inverse(1e-12 * smax)
-        .map_err(|_| ControlError::RankDeficient(what))
+        .map_err(|_| unreached_here())
 }
 
 /// The condition number `sigma_max / sigma_min` of a map (infinite when rank-deficient or
@@ -211,7 +342,7 @@ impl Map {
 
     /// Its pseudo-inverse, or why it has none.
     fn pinv(&self, m: &Matrices) -> Result<DMatrix<f64>, ControlError> {
-        pinv(&self.of(m), self.name)
+        pinv(&self.of(m), self, m)
     }
 }
 

@@ -24,7 +24,7 @@
 
 use alloc::vec::Vec;
 
-use nalgebra::{Complex, ComplexField, DMatrix};
+use nalgebra::{Complex, ComplexField, DMatrix, Vector3};
 
 use crate::analysis::control::ClosedLoop;
 
@@ -262,17 +262,63 @@ pub struct SiteResponse {
     system: Hessenberg,
 }
 
+/// The output map of the sites, `a_r = [I, -r~] [a_o; alpha]` per site (3 rows each, 3k x 6):
+/// the inertial acceleration at `r` of a rigid platform whose origin accelerates by `a_o` and
+/// which turns with angular acceleration `alpha` (small rotations: `a_r = a_o + alpha x r`).
+/// The one site map of the crate: the transmissibility, the residual acceleration and the
+/// sampled loop all use it.
+pub fn site_map(sites: &[Site]) -> DMatrix<f64> {
+    let mut map = DMatrix::zeros(3 * sites.len(), 6);
+    for (s, site) in sites.iter().enumerate() {
+        let mut p = map.view_mut((3 * s, 0), (3, 6));
+        p.view_mut((0, 0), (3, 3)).fill_with_identity();
+        p.view_mut((0, 3), (3, 3))
+            .copy_from(&(-crate::skew::skew(&site.r)));
+    }
+    map
+}
+
+/// The closed loop's response at the centre of mass at one frequency: base acceleration
+/// R0'' (inertial axes, m/s^2) to the platform's inertial acceleration there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CmResponse {
+    /// T_ii: translational acceleration along i per base acceleration along i (the diagonal
+    /// of the 3x3 transmissibility `[I, -r_c~] G`, G the closed loop's response of the
+    /// origin's translational and angular acceleration).
+    pub translation: [Complex<f64>; 3],
+    /// `[i][j]`: angular acceleration about i (rad/s^2) per base acceleration along j (m/s^2).
+    pub rotation: [[Complex<f64>; 3]; 3],
+}
+
+/// The response of `cl` at the centre of mass `cm` (its [`site_map`]) on `grid`; `None` at a
+/// pole.
+pub fn at_centre_of_mass(
+    cl: &ClosedLoop,
+    cm: &Vector3<f64>,
+    grid: &[f64],
+) -> Vec<Option<CmResponse>> {
+    let map = site_map(&[Site {
+        name: "centre of mass".into(),
+        r: *cm,
+    }])
+    .map(|x| Complex::new(x, 0.0));
+    grid.iter()
+        .map(|&hz| {
+            let g = response(cl, hz)?;
+            let t = &map * g.columns(0, 3);
+            let angular = g.fixed_view::<3, 3>(3, 0);
+            Some(CmResponse {
+                translation: [t[(0, 0)], t[(1, 1)], t[(2, 2)]],
+                rotation: core::array::from_fn(|i| core::array::from_fn(|j| angular[(i, j)])),
+            })
+        })
+        .collect()
+}
+
 impl SiteResponse {
     /// For the closed loop `cl` and the sites `sites`.
     pub fn new(cl: &ClosedLoop, sites: &[Site]) -> SiteResponse {
-        let k = sites.len();
-        let mut map = DMatrix::zeros(3 * k, 6);
-        for (s, site) in sites.iter().enumerate() {
-            let mut p = map.view_mut((3 * s, 0), (3, 6));
-            p.view_mut((0, 0), (3, 3)).fill_with_identity();
-            p.view_mut((0, 3), (3, 3))
-                .copy_from(&(-crate::skew::skew(&site.r)));
-        }
+        let map = site_map(sites);
         let b = cl.b.columns(0, 3).into_owned();
         let c = &map * &cl.c_accel;
         let d = &map * cl.d_accel.columns(0, 3);
@@ -290,6 +336,22 @@ impl SiteResponse {
                 .map(|s| max_sv3(&g.fixed_view::<3, 3>(3 * s, 0).into_owned()))
                 .collect(),
         )
+    }
+
+    /// The worst site at `hz` (its index in the sites), its largest singular value, and the
+    /// base-acceleration direction that reaches it: the moduli of the right singular
+    /// vector's components along x, y, z (a unit vector); `None` at a pole.
+    pub fn worst_site_at(&self, hz: f64) -> Option<(usize, f64, [f64; 3])> {
+        let g = self.system.at(hz)?;
+        let (site, sigma) = (0..g.nrows() / 3)
+            .map(|s| (s, max_sv3(&g.fixed_view::<3, 3>(3 * s, 0).into_owned())))
+            .max_by(|a, b| a.1.total_cmp(&b.1))?;
+        let t = g.fixed_view::<3, 3>(3 * site, 0).into_owned();
+        let svd = t.svd(false, true);
+        let v_t = svd.v_t?;
+        let k =
+            (0..3).max_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]))?;
+        Some((site, sigma, core::array::from_fn(|i| v_t[(k, i)].modulus())))
     }
 
     /// The worst site's largest singular value at each frequency of `grid`; `inf` at a pole

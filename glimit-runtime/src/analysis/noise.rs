@@ -34,7 +34,7 @@ use nalgebra::{Complex, DMatrix};
 
 use crate::analysis::control::Controller;
 use crate::analysis::eigen::{EigenError, eigenvalues};
-use crate::analysis::freq::{Hessenberg, Site, refined_grid, resonances, sites};
+use crate::analysis::freq::{Hessenberg, Site, refined_grid, resonances, site_map, sites};
 use crate::analysis::robust::travel::{MICRO_G, TravelError, bias_travel};
 use crate::config::Config;
 use crate::matrices::Matrices;
@@ -882,18 +882,6 @@ impl Residual {
             ..w
         })
     }
-}
-
-/// The output map of the sites: `a_r = [I, -r~] [a_o; alpha]` per site (3 rows each).
-pub fn site_map(sites: &[Site]) -> DMatrix<f64> {
-    let mut map = DMatrix::zeros(3 * sites.len(), 6);
-    for (s, site) in sites.iter().enumerate() {
-        let mut p = map.view_mut((3 * s, 0), (3, 6));
-        p.view_mut((0, 0), (3, 3)).fill_with_identity();
-        p.view_mut((0, 3), (3, 3))
-            .copy_from(&(-crate::skew::skew(&site.r)));
-    }
-    map
 }
 
 /// The residual acceleration of the loop `k` closed around the model `m` of `config`, at

@@ -35,8 +35,9 @@ use rayon::prelude::*;
 
 use crate::analysis::control::{ClosedLoop, Controller, Gains};
 use crate::analysis::eigen::{EigenError, eigenvalues};
+use crate::analysis::freq::site_map;
 use crate::analysis::freq::{SiteResponse, db, max_sv3, sites};
-use crate::analysis::noise::{NoiseError, Plant, site_map};
+use crate::analysis::noise::{NoiseError, Plant};
 use crate::analysis::robust::design::{DESIGN_DRAWS, DESIGN_SEED};
 use crate::analysis::robust::set::UncertaintySet;
 use crate::analysis::robust::sweep::{Points, monte_carlo, vertices};

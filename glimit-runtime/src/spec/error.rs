@@ -88,7 +88,11 @@ pub enum SpecErrorKind {
     #[error("the inertia matrix is not symmetric")]
     InertiaNotSymmetric,
     /// An inertia matrix that is not positive definite.
-    #[error("the inertia matrix is not positive definite, so M_X is singular")]
+    #[error(
+        "the inertia matrix is not positive definite, so M_X is singular (an inline table \
+         {{ xx, yy, zz, xy, xz, yz }} gives [[xx, -xy, -xz], [-xy, yy, -yz], [-xz, -yz, zz]]: \
+         xy, xz, yz are products of inertia)"
+    )]
     InertiaNotPositiveDefinite,
     /// A value that must be positive (a bandwidth).
     #[error("must be a positive number, got {0}")]

@@ -38,14 +38,6 @@ impl Spec {
     }
 }
 
-impl Gains {
-    /// The gains of a spec's `[control]` table, with `base` for what it omits: the same as
-    /// [`Spec::gains`].
-    pub fn from_spec(spec: &Spec, base: Gains) -> Gains {
-        spec.gains(base)
-    }
-}
-
 #[cfg(feature = "std")]
 impl Spec {
     /// The ranges of the `[robustness]` table, with [`Ranges::default`] for what it omits.
@@ -60,15 +52,6 @@ impl Spec {
             cm_offset: r.cm_offset.unwrap_or(d.cm_offset),
             travel_limit: r.travel_limit.unwrap_or(d.travel_limit),
         }
-    }
-}
-
-#[cfg(feature = "std")]
-impl Ranges {
-    /// The ranges of a spec's `[robustness]` table, with [`Ranges::default`] for what it
-    /// omits: the same as [`Spec::ranges`].
-    pub fn from_spec(spec: &Spec) -> Ranges {
-        spec.ranges()
     }
 }
 
@@ -187,23 +170,6 @@ impl Spec {
     }
 }
 
-#[cfg(feature = "std")]
-impl NoiseModel {
-    /// The noise model of a spec's `[noise]` table: the same as [`Spec::noise_model`].
-    pub fn from_spec(spec: &Spec) -> Result<NoiseModel, NoiseError> {
-        spec.noise_model()
-    }
-}
-
-#[cfg(feature = "std")]
-impl Sampling {
-    /// The sampling of a spec's `[control]` table for `gains`: the same as
-    /// [`Spec::sampling`].
-    pub fn from_spec(spec: &Spec, gains: &Gains) -> Sampling {
-        spec.sampling(gains)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -227,7 +193,7 @@ mod tests {
         assert_eq!(gains.position_hz, 0.02);
         assert_eq!(gains.cancellation, 0.0);
         assert_eq!((gains.acceleration_hz, gains.leak_hz), (2.0, 3.0));
-        assert_eq!(Gains::from_spec(&with, base), gains);
+        assert_eq!(with.gains(base), gains);
     }
 
     /// The choice of [`Spec::controller`], on each side of each boundary: no gain given (the
@@ -291,7 +257,7 @@ mod tests {
         let d = Ranges::default();
         assert_eq!((ranges.damping, ranges.mass), (d.damping, d.mass));
         assert_eq!(ranges.travel_limit, d.travel_limit);
-        assert_eq!(Ranges::from_spec(&with), ranges);
+        assert_eq!(with.ranges(), ranges);
     }
 
     #[cfg(feature = "std")]

@@ -54,6 +54,8 @@ fn warning(w: &Warning) -> Value {
         Warning::UnusedParameter { .. } => "unused_parameter",
         Warning::NegativeUmbilical { .. } => "negative_umbilical",
         Warning::IllConditioned { .. } => "ill_conditioned",
+        Warning::Unreached(_) => "unreached",
+        Warning::AzimuthUnit { .. } => "azimuth_unit",
         Warning::UnstableOpenLoop { .. } => "unstable_open_loop",
     };
     json!({ "kind": kind, "message": w.to_string() })
@@ -169,7 +171,7 @@ fn robustness(r: &Robustness) -> Value {
         })).collect::<Vec<_>>(),
         "open_peak": peak(&r.open_peak),
         "closed_peak": peak(&r.closed_peak),
-        "nominal_margin": r.nominal_margin.map(|m| json!({ "hz": num(m.hz), "margin_db": num(m.margin_db) })),
+        "nominal_margin": r.nominal_margin.as_ref().map(|m| json!({ "hz": num(m.hz), "margin_db": num(m.margin_db), "site": m.site, "base_direction": m.direction })),
         "verdict": verdict(&r.verdict),
     })
 }

@@ -14,6 +14,7 @@
 
 mod cases;
 mod json;
+mod layout;
 mod residual;
 mod robustness;
 mod sampled;
@@ -23,6 +24,7 @@ use alloc::string::String;
 use alloc::vec::Vec;
 
 pub use cases::{CaseOutcome, CaseVerdict, Model, Settling};
+pub use layout::{LayoutError, layout_errors};
 pub use residual::ResidualAcceleration;
 pub use robustness::{
     DECADES_HZ, DecadeRow, GoalMargin, Judgement, Peak, RobustStability, Robustness, TravelVerdict,

@@ -2,6 +2,7 @@
 //! uncertainty set, judged once here (the CLI, `report.json` and the tests read the same
 //! fields).
 
+use alloc::string::String;
 use alloc::vec::Vec;
 
 use crate::analysis::control::ClosedLoop;
@@ -113,12 +114,27 @@ pub enum RobustStability {
 }
 
 /// The worst nominal margin to the goal over its band.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct GoalMargin {
     /// Where the margin is smallest (Hz).
     pub hz: f64,
     /// The margin (dB): positive under the goal, negative where it misses.
     pub margin_db: f64,
+    /// The site where the nominal loop is worst there (`centre of mass`, `accelerometer 3`).
+    pub site: String,
+    /// The base-acceleration direction that site's largest singular value comes from: the
+    /// moduli of its right singular vector along x, y, z (a unit vector).
+    pub direction: [f64; 3],
+}
+
+impl GoalMargin {
+    /// The axis holding most of [`GoalMargin::direction`] (0 x, 1 y, 2 z) and its share of
+    /// the direction's squared norm.
+    pub fn main_axis(&self) -> (usize, f64) {
+        let d = self.direction;
+        let i = (0..3).max_by(|&i, &j| d[i].total_cmp(&d[j])).unwrap_or(0);
+        (i, d[i] * d[i])
+    }
 }
 
 /// The robustness section.
@@ -217,10 +233,20 @@ impl Robustness {
             &worst,
         );
         let (hz, excess) = worst_excess(&a.grid, &worst);
-        let nominal_margin = excess.is_finite().then_some(GoalMargin {
-            hz,
-            margin_db: -excess,
-        });
+        let nominal_margin = excess
+            .is_finite()
+            .then(|| {
+                let response =
+                    SiteResponse::new(&ClosedLoop::new(nominal, &a.controller), &a.sites);
+                let (site, _, direction) = response.worst_site_at(hz)?;
+                Some(GoalMargin {
+                    hz,
+                    margin_db: -excess,
+                    site: a.sites[site].name.clone(),
+                    direction,
+                })
+            })
+            .flatten();
         Robustness {
             robust,
             travel,

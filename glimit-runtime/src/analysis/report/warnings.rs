@@ -8,7 +8,7 @@ use core::fmt;
 use crate::analysis::stability::Stability;
 use crate::matrices::Matrices;
 use crate::reference::Reference;
-use crate::spec::{Location, Spec};
+use crate::spec::{Azimuth, Location, Spec};
 
 /// The condition number above which a sensor or actuator map is reported ill-conditioned.
 pub const CONDITION_WARNING: f64 = 1e6;
@@ -21,6 +21,16 @@ pub enum Warning {
         /// Its name.
         name: String,
         /// Where it is declared.
+        location: Location,
+    },
+    /// A module azimuth whose value suits the other unit: `azimuth_deg` with a fraction below
+    /// 2 pi (radians, likely), or `azimuth` beyond 2 pi (degrees, likely).
+    AzimuthUnit {
+        /// The value as written.
+        value: f64,
+        /// Whether it was given as `azimuth_deg` (else `azimuth`, radians).
+        degrees: bool,
+        /// Where.
         location: Location,
     },
     /// An umbilical's stiffness or damping is negative in some direction.
@@ -39,6 +49,9 @@ pub enum Warning {
         /// Its condition number (infinite: singular).
         condition: f64,
     },
+    /// A sensor or actuator map misses a rigid-body direction (`glimit model` only: every
+    /// analysis that closes a loop refuses the layout, [`super::layout_errors`]).
+    Unreached(crate::analysis::control::Unreached),
     /// The open-loop plant A_p is unstable ([`crate::analysis::stability`]'s rule: a rigid
     /// mode split by rounding is not).
     UnstableOpenLoop {
@@ -56,6 +69,27 @@ impl fmt::Display for Warning {
                 f,
                 "{}:{}: parameters.{name}: declared but no key uses it (`--set {name}` is refused)",
                 location.line, location.col
+            ),
+            Warning::AzimuthUnit {
+                value,
+                degrees: true,
+                location,
+            } => write!(
+                f,
+                "{}:{}: {}: {value} looks like radians ({value} rad is {:.1} deg): `azimuth_deg` is in degrees, `azimuth` in radians",
+                location.line,
+                location.col,
+                location.key,
+                value.to_degrees()
+            ),
+            Warning::AzimuthUnit {
+                value,
+                degrees: false,
+                location,
+            } => write!(
+                f,
+                "{}:{}: {}: {value} looks like degrees (beyond 2 pi rad): `azimuth` is in radians, `azimuth_deg` in degrees",
+                location.line, location.col, location.key
             ),
             Warning::NegativeUmbilical {
                 umbilical,
@@ -77,6 +111,7 @@ impl fmt::Display for Warning {
                     String::from("unbounded")
                 }
             ),
+            Warning::Unreached(u) => write!(f, "{u}: no controller can be built"),
             Warning::UnstableOpenLoop { abscissa } => write!(
                 f,
                 "the open-loop plant A_p is unstable (largest real part {abscissa:.4e} 1/s)"
@@ -89,7 +124,9 @@ impl Warning {
     /// The whole line after `warning: `, located in `file`.
     pub fn line(&self, file: &str) -> String {
         match self {
-            Warning::UnusedParameter { .. } => alloc::format!("{file}:{self}"),
+            Warning::UnusedParameter { .. } | Warning::AzimuthUnit { .. } => {
+                alloc::format!("{file}:{self}")
+            }
             _ => alloc::format!("{file}: {self}"),
         }
     }
@@ -103,16 +140,39 @@ pub fn warnings(spec: &Spec, reference: &Reference) -> Vec<Warning> {
     out
 }
 
-/// The warnings of the spec's text alone (known before its model is built): the unused
-/// parameters.
+/// The warnings of the spec's text alone (known before its model is built): the module
+/// azimuths whose value suits the other unit, then the unused parameters, each in file order.
 pub fn spec_warnings(spec: &Spec) -> Vec<Warning> {
-    spec.unused_parameters()
-        .into_iter()
-        .map(|p| Warning::UnusedParameter {
-            name: p.name.clone(),
-            location: p.location.clone(),
-        })
-        .collect()
+    let mut out: Vec<Warning> = spec.modules.iter().filter_map(azimuth_unit).collect();
+    out.extend(
+        spec.unused_parameters()
+            .into_iter()
+            .map(|p| Warning::UnusedParameter {
+                name: p.name.clone(),
+                location: p.location.clone(),
+            }),
+    );
+    out
+}
+
+/// A numeric azimuth that looks like the other unit: in degrees, a value with a fraction and
+/// a magnitude up to 2 pi (2.36, not 2 or 120); in radians, a magnitude beyond 2 pi (135).
+fn azimuth_unit(module: &crate::spec::ModuleSpec) -> Option<Warning> {
+    let (scalar, degrees) = match &module.azimuth {
+        Azimuth::Degrees(s) => (s, true),
+        Azimuth::Radians(s) => (s, false),
+    };
+    let value = scalar.number()?;
+    let suspect = if degrees {
+        value.fract() != 0.0 && value.abs() <= core::f64::consts::TAU
+    } else {
+        value.abs() > core::f64::consts::TAU
+    };
+    suspect.then(|| Warning::AzimuthUnit {
+        value,
+        degrees,
+        location: scalar.location.clone(),
+    })
 }
 
 /// The warnings of a resolved configuration: the umbilicals, the maps' conditioning, the
@@ -134,11 +194,14 @@ pub fn model_warnings(reference: &Reference) -> Vec<Warning> {
         }
     }
     let m = Matrices::from_reference(reference);
+    let unreached = crate::analysis::control::unreached(&m);
     for (map, condition) in crate::analysis::control::conditioning(&m) {
-        if condition > CONDITION_WARNING {
+        // A rank-deficient map is said as what it misses, not as a large condition number.
+        if condition > CONDITION_WARNING && !unreached.iter().any(|u| u.map == map) {
             out.push(Warning::IllConditioned { map, condition });
         }
     }
+    out.extend(unreached.into_iter().map(Warning::Unreached));
     if let Ok(eig) = crate::analysis::eigen::eigenvalues(&m.a) {
         let s = Stability::of(&eig);
         if s.is_unstable() {
