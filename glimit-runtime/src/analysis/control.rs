@@ -185,6 +185,11 @@ impl core::fmt::Display for Unreached {
         };
         match self.axis() {
             Some(i) => write!(f, "{verb} the platform's {}", DOF[i])?,
+            // The SVD found no direction (it did not converge): say so, not a NaN vector.
+            None if self.direction.iter().any(|x| !x.is_finite()) => write!(
+                f,
+                "{verb} every rigid-body direction (the SVD did not converge)"
+            )?,
             None => {
                 write!(
                     f,
@@ -257,19 +262,27 @@ pub fn unreached(m: &Matrices) -> Vec<Unreached> {
 }
 
 fn pinv(m: &DMatrix<f64>, what: &Map, all: &Matrices) -> Result<DMatrix<f64>, ControlError> {
-    let unreached_here = || {
-        let u = unreached(all).into_iter().find(|u| u.map == what.name);
-        ControlError::RankDeficient(u.unwrap_or(Unreached {
-            map: what.name,
-            rank: 0,
-            direction: [f64::NAN; 6],
-        }))
-    };
     let svd = m.clone().svd(true, true);
     let (smax, smin) = svd
         .singular_values
         .iter()
         .fold((0.0f64, f64::INFINITY), |(a, b), s| (a.max(*s), b.min(*s)));
+    let rank = svd
+        .singular_values
+        .iter()
+        .filter(|s| **s > RANK_RELATIVE * smax)
+        .count()
+        .min(6);
+    // The direction from `unreached`; without one (an SVD that did not converge), the rank
+    // counted here and no direction.
+    let unreached_here = || {
+        let u = unreached(all).into_iter().find(|u| u.map == what.name);
+        ControlError::RankDeficient(u.unwrap_or(Unreached {
+            map: what.name,
+            rank,
+            direction: [f64::NAN; 6],
+        }))
+    };
     if smin.is_nan() || smin <= RANK_RELATIVE * smax {
         return Err(unreached_here());
     }
@@ -499,5 +512,51 @@ impl ClosedLoop {
         &self,
     ) -> Result<Vec<nalgebra::Complex<f64>>, crate::analysis::eigen::EigenError> {
         crate::analysis::eigen::eigenvalues(&self.a)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use alloc::string::ToString;
+
+    #[test]
+    fn an_unreached_direction_is_named_by_its_axis_its_vector_or_neither() {
+        let yaw = Unreached {
+            map: "actuator",
+            rank: 5,
+            direction: [0.005, 0.01, 0.0, 0.0, 0.0, 0.99994],
+        };
+        assert_eq!(yaw.axis(), Some(5));
+        let text = yaw.to_string();
+        assert!(
+            text.starts_with("the actuators cannot drive the platform's rotation about z")
+                && text.ends_with("B_2p (eq. 76) has rank 5 of 6"),
+            "{text}"
+        );
+        // A mixture holds no axis at 99 %: the vector is given.
+        let h = core::f64::consts::FRAC_1_SQRT_2;
+        let mixed = Unreached {
+            map: "position-sensor",
+            rank: 4,
+            direction: [0.0, 0.0, h, 0.0, h, 0.0],
+        };
+        assert_eq!(mixed.axis(), None);
+        assert!(
+            mixed
+                .to_string()
+                .contains("= [0.000, 0.000, 0.707, 0.000, 0.707, 0.000]")
+        );
+        // No direction (an SVD that did not converge): said, never a NaN.
+        let none = Unreached {
+            map: "accelerometer",
+            rank: 5,
+            direction: [f64::NAN; 6],
+        };
+        let text = none.to_string();
+        assert!(
+            text.contains("did not converge") && !text.contains("NaN"),
+            "{text}"
+        );
     }
 }
