@@ -366,37 +366,58 @@ fn load_model(path: &Path, set: &[(String, f64)]) -> Result<(Spec, Reference), V
     Ok((spec, reference))
 }
 
+/// The model at the attitude `theta` (`--theta`), warning beyond the small-angle range.
+fn at_attitude(reference: Reference, theta: Vector3<f64>) -> Result<Reference, String> {
+    if theta.amax() > 0.1 {
+        eprintln!(
+            "warning: --theta {}: beyond 0.1 rad, outside the small-angle range the TM's first-order attitude terms assume",
+            theta
+                .iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
+        );
+    }
+    reference.at_attitude(theta).map_err(|e| e.to_string())
+}
+
+/// With a `[control]` table, the analysis' controller for the exports (its gains, and the
+/// design for any it omits), closed around `matrices`.
+fn export_controller(
+    spec: &Spec,
+    reference: &Reference,
+    matrices: &Matrices,
+) -> Result<
+    (
+        glimit::analysis::control::Gains,
+        glimit::analysis::control::Controller,
+    ),
+    String,
+> {
+    use glimit::analysis::control::{Controller, Loops};
+    let chosen = spec
+        .controller(reference.config(), &spec.ranges())
+        .map_err(|e| e.to_string())?;
+    let k = Controller::design(matrices, &chosen.gains, Loops::BOTH).map_err(|e| e.to_string())?;
+    Ok((chosen.gains, k))
+}
+
 /// The text `glimit model` prints, or its error lines.
 fn model(args: &ModelArgs) -> Result<String, Vec<String>> {
-    let (spec, mut reference) = load(&args.spec, &args.set)?;
+    let (spec, reference) = load(&args.spec, &args.set)?;
     let file = args.spec.display().to_string();
     let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
-    if let Some(theta) = args.theta {
-        if theta.amax() > 0.1 {
-            eprintln!(
-                "warning: --theta {}: beyond 0.1 rad, outside the small-angle range the TM's first-order attitude terms assume",
-                theta
-                    .iter()
-                    .map(|x| x.to_string())
-                    .collect::<Vec<_>>()
-                    .join(",")
-            );
-        }
-        reference = reference
-            .at_attitude(theta)
-            .map_err(|e| vec![format!("{file}: {e}")])?;
-    }
+    let reference = match args.theta {
+        Some(theta) => at_attitude(reference, theta).map_err(|e| fail(&e))?,
+        None => reference,
+    };
     let matrices = Matrices::from_reference(&reference);
-    let exports = args.json
-        || args.matlab
-        || args.python
-        || args.npz.is_some()
-        || args.check_values.is_some();
-    if !exports {
+    // Every export but the JSON carries the closed loop when the spec has a controller.
+    let closes = args.matlab || args.python || args.npz.is_some() || args.check_values.is_some();
+    if !(args.json || closes) {
         let modes = matrices.modes().map_err(|e| fail(&e))?;
         return Ok(human(&file, &reference, &matrices, &modes));
     }
-    use glimit::analysis::control::{Controller, Loops};
     use glimit::export::{ExportError, Meta, Systems};
     let contents = std::fs::read(&args.spec).map_err(|e| fail(&e))?;
     let meta = Meta {
@@ -404,18 +425,9 @@ fn model(args: &ModelArgs) -> Result<String, Vec<String>> {
         set: args.set.clone(),
         ..Meta::new(&spec.name, &file, &contents)
     };
-    // With a [control] table, the analysis' controller (robust::controller: its gains, and
-    // the design for any it omits), closed around these matrices.
     let controller = match spec.control {
-        Some(_)
-            if args.matlab || args.python || args.npz.is_some() || args.check_values.is_some() =>
-        {
-            let chosen = spec
-                .controller(reference.config(), &spec.ranges())
-                .map_err(|e| fail(&e))?;
-            let k =
-                Controller::design(&matrices, &chosen.gains, Loops::BOTH).map_err(|e| fail(&e))?;
-            Some((chosen.gains, k))
+        Some(_) if closes => {
+            Some(export_controller(&spec, &reference, &matrices).map_err(|e| fail(&e))?)
         }
         _ => None,
     };
@@ -501,6 +513,12 @@ fn human(file: &str, r: &Reference, m: &Matrices, modes: &[Mode]) -> String {
             write_matrix(&mut out, &format!("uncertainty.{}.{side}", f.key), x, &note);
         }
     }
+    modes_table(&mut out, modes);
+    out
+}
+
+/// The open-loop modes as a table: natural frequency, damping and eigenvalues per mode.
+fn modes_table(out: &mut String, modes: &[Mode]) {
     let _ = writeln!(out, "\nopen-loop modes (eigenvalues of A_p):");
     let _ = writeln!(out, "  mode   f_n (Hz)    zeta       eigenvalues (1/s)");
     for (i, mode) in modes.iter().enumerate() {
@@ -527,7 +545,6 @@ fn human(file: &str, r: &Reference, m: &Matrices, modes: &[Mode]) -> String {
         };
         let _ = writeln!(out, "  {:<4}   {f:<10}  {zeta:<9}  {eig}", i + 1);
     }
-    out
 }
 
 /// `name (RxC)` and `suffix` on a line of its own after a blank one, then the rows.

@@ -169,6 +169,12 @@ fn stability_lines(out: &mut String, r: &Robustness) {
         100.0 * mc.stable as f64 / mc.count.max(1) as f64,
         mc.worst_abscissa
     );
+    robust_stability_line(out, r);
+}
+
+/// `robust stability: ...`: robust, or the destabilising point, or mu's word alone.
+fn robust_stability_line(out: &mut String, r: &Robustness) {
+    let a = &r.assessment;
     let _ = match &r.robust {
         RobustStability::Robust => {
             writeln!(out, "robust stability: robust over the declared set")

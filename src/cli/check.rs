@@ -32,19 +32,15 @@ pub fn describe(file: &str, spec: &Spec, config: &Config) -> String {
         "  composite body: M = {} kg, r_c = [{}, {}, {}] m",
         body.mass, body.cm.x, body.cm.y, body.cm.z
     );
-    let i = &body.inertia;
+    let rows: Vec<String> = body
+        .inertia
+        .row_iter()
+        .map(|r| format!("[{}, {}, {}]", r[0], r[1], r[2]))
+        .collect();
     let _ = writeln!(
         out,
-        "  inertia about the CM (kg m^2): [[{}, {}, {}], [{}, {}, {}], [{}, {}, {}]]",
-        i[(0, 0)],
-        i[(0, 1)],
-        i[(0, 2)],
-        i[(1, 0)],
-        i[(1, 1)],
-        i[(1, 2)],
-        i[(2, 0)],
-        i[(2, 1)],
-        i[(2, 2)]
+        "  inertia about the CM (kg m^2): [{}]",
+        rows.join(", ")
     );
     let n = config.module_count();
     let _ = writeln!(

@@ -20,13 +20,10 @@ use std::path::{Path, PathBuf};
 
 use glimit::Matrices;
 use glimit::analysis::cases::{Case, Comparison};
-use glimit::analysis::control::ClosedLoop;
-use glimit::analysis::freq::{
-    CmResponse, Point, at_centre_of_mass, db, goal, log_grid, transmissibility,
-};
-use glimit::analysis::report::{Parts, Report};
+use glimit::analysis::freq::{CmResponse, db, goal, log_grid};
+use glimit::analysis::report::{FrequencyCurves, Parts, Report};
 use glimit::analysis::robust::Assessment;
-use nalgebra::{Complex, Vector3};
+use nalgebra::Complex;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -283,7 +280,7 @@ impl Figure for CaseFigure<'_> {
         DB::ErrorType: 'static,
     {
         let area = plot::titled(root, self.title(), s)?;
-        let (w, h) = area.dim_in_pixel();
+        let (_, h) = area.dim_in_pixel();
         let h = h as i32;
         let panels = area.split_by_breakpoints(
             [] as [i32; 0],
@@ -294,139 +291,211 @@ impl Figure for CaseFigure<'_> {
             ],
         );
         let ns = self.signals.len();
-        let time = &self.cmp.linear.time[..self.rows()];
-        let t_end = self.t_end();
         let groups = [
             (0..ns / 2, &LENGTH_UNITS, "position sensors dP"),
             (ns / 2..ns, &ACCEL_UNITS, "accelerometers a"),
         ];
         for (g, (outputs, units, what)) in groups.into_iter().enumerate() {
-            let linear: Vec<Vec<f64>> = outputs
-                .clone()
-                .map(|j| self.column(&self.cmp.linear, j))
-                .collect();
-            let truth: Vec<Vec<f64>> = outputs
-                .clone()
-                .map(|j| self.column(&self.cmp.truth, j))
-                .collect();
-            let names: Vec<&str> = outputs
-                .clone()
-                .map(|j| self.signals[j].0.as_str())
-                .collect();
-
-            // Both models.
-            let all: Vec<f64> = linear.iter().chain(&truth).flatten().copied().collect();
-            let range = YRange::of(&all);
-            let unit = axis_unit(&range, units);
-            let range = range.scaled(unit.factor);
-            let (chart, side) = panels[2 * g].split_horizontally(w - s.u(LEGEND_WIDTH));
-            let mut traces: Vec<Trace<'_>> = Vec::new();
-            for (k, v) in linear.iter().enumerate() {
-                traces.push(Trace {
-                    xs: time,
-                    ys: v.iter().map(|x| x * unit.factor).collect(),
-                    style: colour(k).stroke_width(3),
-                });
-            }
-            for v in &truth {
-                traces.push(Trace {
-                    xs: time,
-                    ys: v.iter().map(|x| x * unit.factor).collect(),
-                    style: BLACK.stroke_width(1),
-                });
-            }
-            let clipped = if range.clipped.is_some() {
-                ", axis clipped"
-            } else {
-                ""
+            let group = Group {
+                linear: outputs
+                    .clone()
+                    .map(|j| self.column(&self.cmp.linear, j))
+                    .collect(),
+                truth: outputs
+                    .clone()
+                    .map(|j| self.column(&self.cmp.truth, j))
+                    .collect(),
+                names: outputs.map(|j| self.signals[j].0.as_str()).collect(),
+                units,
+                what,
             };
-            plot::time_panel(
-                &chart,
-                &traces,
-                t_end,
-                range,
-                &format!("{what} ({}){clipped}", unit.symbol),
-                None,
-                s,
-            )?;
-            let mut entries = vec![Entry::note("linear model (colour):")];
-            for (k, name) in names.iter().enumerate() {
-                entries.push(Entry::line(*name, colour(k).stroke_width(3)));
-            }
-            entries.push(Entry::note("nonlinear model:"));
-            entries.push(Entry::line("each output", BLACK.stroke_width(1)));
-            if let Some((lo, hi)) = range.clipped {
-                entries.push(Entry::note("axis clipped; the samples"));
-                entries.push(Entry::note(format!(
-                    "span {}",
-                    span_text(lo, hi, &unit, units)
-                )));
-            }
-            plot::legend(&side, &entries, 18, s)?;
-
-            // Their difference.
-            let diff: Vec<Vec<f64>> = truth
-                .iter()
-                .zip(&linear)
-                .map(|(t, l)| t.iter().zip(l).map(|(t, l)| t - l).collect())
-                .collect();
-            let all: Vec<f64> = diff.iter().flatten().copied().collect();
-            let range = YRange::of(&all);
-            let unit = axis_unit(&range, units);
-            let range = range.scaled(unit.factor);
-            let (chart, side) = panels[2 * g + 1].split_horizontally(w - s.u(LEGEND_WIDTH));
-            let traces: Vec<Trace<'_>> = diff
-                .iter()
-                .enumerate()
-                .map(|(k, v)| Trace {
-                    xs: time,
-                    ys: v.iter().map(|x| x * unit.factor).collect(),
-                    style: colour(k).stroke_width(1),
-                })
-                .collect();
-            let clipped = if range.clipped.is_some() {
-                ", clipped"
-            } else {
-                ""
-            };
-            plot::time_panel(
-                &chart,
-                &traces,
-                t_end,
-                range,
-                &format!("nonlinear − linear ({}){clipped}", unit.symbol),
-                Some("time (s)"),
-                s,
-            )?;
-            let mut entries = vec![
-                Entry::note("nonlinear − linear,"),
-                Entry::note("largest |difference|:"),
-            ];
-            for (k, (name, d)) in names.iter().zip(&diff).enumerate() {
-                let peak = d
-                    .iter()
-                    .filter(|v| v.is_finite())
-                    .fold(0.0f64, |a, v| a.max(v.abs()));
-                // In the axis's unit, so that the legend and the axis read alike.
-                entries.push(Entry::line(
-                    format!(
-                        "{name}: {} {}",
-                        significant(peak * unit.factor, 3),
-                        unit.symbol
-                    ),
-                    colour(k).stroke_width(2),
-                ));
-            }
-            if let Some((lo, hi)) = range.clipped {
-                entries.push(Entry::note(format!(
-                    "span {}",
-                    span_text(lo, hi, &unit, units)
-                )));
-            }
-            plot::legend(&side, &entries, 14, s)?;
+            self.models_panel(&panels[2 * g], &group, s)?;
+            self.difference_panel(&panels[2 * g + 1], &group, s)?;
         }
         Ok(())
     }
+}
+
+/// One sensor group of a case figure: both models' outputs (SI), their names and units.
+struct Group<'a> {
+    linear: Vec<Vec<f64>>,
+    truth: Vec<Vec<f64>>,
+    names: Vec<&'a str>,
+    units: &'static [Unit],
+    what: &'static str,
+}
+
+impl CaseFigure<'_> {
+    /// Both models' outputs of `group` on `area`, the legend beside them.
+    fn models_panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        group: &Group<'_>,
+        s: Scale,
+    ) -> Result<(), Error>
+    where
+        DB::ErrorType: 'static,
+    {
+        let (linear, truth, names, units) =
+            (&group.linear, &group.truth, &group.names, group.units);
+        let what = group.what;
+        let (w, _) = area.dim_in_pixel();
+        let time = &self.cmp.linear.time[..self.rows()];
+        let t_end = self.t_end();
+        // Both models.
+        let all: Vec<f64> = linear
+            .iter()
+            .chain(truth.iter())
+            .flatten()
+            .copied()
+            .collect();
+        let range = YRange::of(&all);
+        let unit = axis_unit(&range, units);
+        let range = range.scaled(unit.factor);
+        let (chart, side) = area.split_horizontally(w - s.u(LEGEND_WIDTH));
+        // The linear model in colour, the nonlinear model thin and black on top.
+        let styles = (0..linear.len())
+            .map(|k| colour(k).stroke_width(3))
+            .chain(truth.iter().map(|_| BLACK.stroke_width(1)));
+        let traces: Vec<Trace<'_>> = linear
+            .iter()
+            .chain(truth.iter())
+            .zip(styles)
+            .map(|(v, style)| Trace {
+                xs: time,
+                ys: v.iter().map(|x| x * unit.factor).collect(),
+                style,
+            })
+            .collect();
+        let clipped = range.clipped.map_or("", |_| ", axis clipped");
+        plot::time_panel(
+            &chart,
+            &traces,
+            t_end,
+            range,
+            &format!("{what} ({}){clipped}", unit.symbol),
+            None,
+            s,
+        )?;
+        plot::legend(
+            &side,
+            &models_legend(names, range.clipped, &unit, units),
+            18,
+            s,
+        )?;
+        Ok(())
+    }
+
+    /// The nonlinear-minus-linear difference of `group` on `area`, each output's largest
+    /// difference in the legend.
+    fn difference_panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        group: &Group<'_>,
+        s: Scale,
+    ) -> Result<(), Error>
+    where
+        DB::ErrorType: 'static,
+    {
+        let (linear, truth, names, units) =
+            (&group.linear, &group.truth, &group.names, group.units);
+        let (w, _) = area.dim_in_pixel();
+        let time = &self.cmp.linear.time[..self.rows()];
+        let t_end = self.t_end();
+        // Their difference.
+        let diff: Vec<Vec<f64>> = truth
+            .iter()
+            .zip(linear.iter())
+            .map(|(t, l)| t.iter().zip(l).map(|(t, l)| t - l).collect())
+            .collect();
+        let all: Vec<f64> = diff.iter().flatten().copied().collect();
+        let range = YRange::of(&all);
+        let unit = axis_unit(&range, units);
+        let range = range.scaled(unit.factor);
+        let (chart, side) = area.split_horizontally(w - s.u(LEGEND_WIDTH));
+        let traces: Vec<Trace<'_>> = diff
+            .iter()
+            .enumerate()
+            .map(|(k, v)| Trace {
+                xs: time,
+                ys: v.iter().map(|x| x * unit.factor).collect(),
+                style: colour(k).stroke_width(1),
+            })
+            .collect();
+        let clipped = range.clipped.map_or("", |_| ", clipped");
+        plot::time_panel(
+            &chart,
+            &traces,
+            t_end,
+            range,
+            &format!("nonlinear − linear ({}){clipped}", unit.symbol),
+            Some("time (s)"),
+            s,
+        )?;
+        let legend = difference_legend(names, &diff, range.clipped, &unit, units);
+        plot::legend(&side, &legend, 14, s)?;
+        Ok(())
+    }
+}
+
+/// The legend of a case's models panel: the linear model's colour per output, the nonlinear
+/// model's line, and the span of the samples when the axis is clipped.
+fn models_legend(
+    names: &[&str],
+    clipped: Option<(f64, f64)>,
+    unit: &Unit,
+    units: &[Unit],
+) -> Vec<Entry> {
+    let mut entries = vec![Entry::note("linear model (colour):")];
+    for (k, name) in names.iter().enumerate() {
+        entries.push(Entry::line(*name, colour(k).stroke_width(3)));
+    }
+    entries.push(Entry::note("nonlinear model:"));
+    entries.push(Entry::line("each output", BLACK.stroke_width(1)));
+    if let Some((lo, hi)) = clipped {
+        entries.push(Entry::note("axis clipped; the samples"));
+        entries.push(Entry::note(format!(
+            "span {}",
+            span_text(lo, hi, unit, units)
+        )));
+    }
+    entries
+}
+
+/// The legend of a case's difference panel: each output's largest |difference|, in the
+/// axis's unit so that the legend and the axis read alike, and the span when clipped.
+fn difference_legend(
+    names: &[&str],
+    diff: &[Vec<f64>],
+    clipped: Option<(f64, f64)>,
+    unit: &Unit,
+    units: &[Unit],
+) -> Vec<Entry> {
+    let mut entries = vec![
+        Entry::note("nonlinear − linear,"),
+        Entry::note("largest |difference|:"),
+    ];
+    for (k, (name, d)) in names.iter().zip(diff).enumerate() {
+        let peak = d
+            .iter()
+            .filter(|v| v.is_finite())
+            .fold(0.0f64, |a, v| a.max(v.abs()));
+        entries.push(Entry::line(
+            format!(
+                "{name}: {} {}",
+                significant(peak * unit.factor, 3),
+                unit.symbol
+            ),
+            colour(k).stroke_width(2),
+        ));
+    }
+    if let Some((lo, hi)) = clipped {
+        entries.push(Entry::note(format!(
+            "span {}",
+            span_text(lo, hi, unit, units)
+        )));
+    }
+    entries
 }
 
 /// `lo to hi unit` for a span given in `unit`, in the unit of `units` that suits it.
@@ -458,26 +527,33 @@ fn db_floored(x: f64) -> f64 {
 /// The lowest dB written or drawn.
 const FLOOR_DB: f64 = -200.0;
 
-/// The phase (deg) of a sampled response, unwrapped from its lowest frequency, where it lies
-/// in (-180, 180], so that it moves continuously and starts within one turn; blank (NaN)
+/// The phase (deg) of a sampled response, wrapped to one turn, (-180, 180]; blank (NaN)
 /// where there is no response and where the magnitude is below the [`FLOOR_DB`] floor the
 /// magnitude is drawn at (a phase there is rounding, not a response).
-fn unwrapped_phase(values: &[Option<Complex<f64>>]) -> Vec<f64> {
-    let mut out = Vec::with_capacity(values.len());
-    let mut last: Option<f64> = None;
+fn phase_deg(values: &[Option<Complex<f64>>]) -> Vec<f64> {
     let floor = 10f64.powf(FLOOR_DB / 20.0);
-    for v in values {
-        match v.filter(|z| z.norm() > floor && z.re.is_finite() && z.im.is_finite()) {
-            Some(z) => {
-                let mut p = z.arg().to_degrees();
-                if let Some(prev) = last {
-                    p += 360.0 * ((prev - p) / 360.0).round();
-                }
-                last = Some(p);
-                out.push(p);
-            }
-            None => out.push(f64::NAN),
+    values
+        .iter()
+        .map(|v| {
+            v.filter(|z| z.norm() > floor && z.re.is_finite() && z.im.is_finite())
+                .map_or(f64::NAN, |z| {
+                    let p = z.arg().to_degrees();
+                    // atan2 gives [-180, 180]; -180 is the same angle as 180.
+                    if p <= -180.0 { p + 360.0 } else { p }
+                })
+        })
+        .collect()
+}
+
+/// The points of a wrapped phase curve, with a break (NaN) wherever it wraps from one side
+/// of +-180 deg to the other, so that no vertical line joins them.
+fn broken_at_wraps(grid: &[f64], phase: &[f64]) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(phase.len());
+    for (k, (&f, &p)) in grid.iter().zip(phase).enumerate() {
+        if k > 0 && (p - phase[k - 1]).abs() > 180.0 {
+            out.push((f, f64::NAN));
         }
+        out.push((f, p));
     }
     out
 }
@@ -503,31 +579,15 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 /// site, the Monte Carlo envelope, the goal), the Bode plots per axis at the centre of mass,
 /// mu, and the direct force response, as CSV, SVG and PNG.
 pub fn freq(matrices: &Matrices, r: &Assessment, dir: &Path, caption: &str) -> Result<(), Error> {
-    // The centre of mass is the assessment's first site.
-    let cm = r.sites.first().map_or_else(Vector3::zeros, |s| s.r);
-    let closed = ClosedLoop::new(matrices, &r.controller);
-    let open = ClosedLoop::new(matrices, &r.open_controller);
-    let nominal = at_centre_of_mass(&closed, &cm, &r.grid);
-    let open_cm = at_centre_of_mass(&open, &cm, &r.grid);
+    let curves = FrequencyCurves::new(matrices, r);
+    let (nominal, open_cm) = (&curves.nominal_cm, &curves.open_cm);
     let (worst, envelope) = (r.nominal_worst(), r.envelope());
     std::fs::write(
         dir.join("transmissibility.csv"),
-        transmissibility_csv(r, &worst, &envelope, &nominal),
+        transmissibility_csv(r, &worst, &envelope, nominal),
     )?;
-    std::fs::write(dir.join("bode.csv"), bode_csv(&r.grid, &nominal, &open_cm))?;
-    match &r.mu {
-        Some(mu) => {
-            let mut csv = String::from("f (Hz),mu_upper (1),mu_lower (1)\n");
-            for ((f, u), l) in mu.grid.iter().zip(&mu.upper).zip(&mu.lower) {
-                let _ = writeln!(csv, "{f},{u:e},{l:e}");
-            }
-            std::fs::write(dir.join("mu.csv"), csv)?;
-        }
-        // No mu for an unstable nominal loop: no stale file from an earlier run either.
-        None => {
-            std::fs::remove_file(dir.join("mu.csv")).ok();
-        }
-    }
+    std::fs::write(dir.join("bode.csv"), bode_csv(&r.grid, nominal, open_cm))?;
+    write_mu(r, dir)?;
     plot::write(
         &SingularValues {
             r,
@@ -541,29 +601,37 @@ pub fn freq(matrices: &Matrices, r: &Assessment, dir: &Path, caption: &str) -> R
     plot::write(
         &BodeFigure {
             grid: &r.grid,
-            nominal: &nominal,
-            open: &open_cm,
+            nominal,
+            open: open_cm,
         },
         dir,
         "bode",
         caption,
     )?;
-    let grid = log_grid(HZ.0, HZ.1, 25);
-    let direct = |cl: &ClosedLoop| -> Vec<(f64, f64)> {
-        transmissibility(cl, &grid)
-            .into_iter()
-            .map(|p: Point| (p.hz, p.direct_max_sv))
-            .collect()
-    };
     plot::write(
         &Direct {
-            open: direct(&open),
-            closed: direct(&closed),
+            open: &curves.direct_open,
+            closed: &curves.direct_closed,
         },
         dir,
         "direct",
         caption,
     )?;
+    Ok(())
+}
+
+/// `mu.csv`: mu's bounds on its grid; for an unstable nominal loop, which has no mu, no stale
+/// file from an earlier run either.
+fn write_mu(r: &Assessment, dir: &Path) -> Result<(), Error> {
+    let Some(mu) = &r.mu else {
+        std::fs::remove_file(dir.join("mu.csv")).ok();
+        return Ok(());
+    };
+    let mut csv = String::from("f (Hz),mu_upper (1),mu_lower (1)\n");
+    for ((f, u), l) in mu.grid.iter().zip(&mu.upper).zip(&mu.lower) {
+        let _ = writeln!(csv, "{f},{u:e},{l:e}");
+    }
+    std::fs::write(dir.join("mu.csv"), csv)?;
     Ok(())
 }
 
@@ -594,7 +662,7 @@ fn transmissibility_csv(
     csv.push('\n');
     let phases: Vec<Vec<f64>> = (0..3)
         .map(|i| {
-            unwrapped_phase(
+            phase_deg(
                 &nominal
                     .iter()
                     .map(|p| p.map(|p| p.translation[i]))
@@ -653,7 +721,7 @@ fn bode_csv(grid: &[f64], nominal: &[Option<CmResponse>], open: &[Option<CmRespo
         }
     }
     csv.push('\n');
-    let phases: Vec<Vec<f64>> = series.iter().map(|s| unwrapped_phase(s)).collect();
+    let phases: Vec<Vec<f64>> = series.iter().map(|s| phase_deg(s)).collect();
     for (k, f) in grid.iter().enumerate() {
         let _ = write!(csv, "{f}");
         for (s, p) in series.iter().zip(&phases) {
@@ -750,12 +818,12 @@ impl Figure for SingularValues<'_> {
 }
 
 /// `direct.svg`: f_d to the platform origin's acceleration, largest singular value.
-struct Direct {
-    open: Vec<(f64, f64)>,
-    closed: Vec<(f64, f64)>,
+struct Direct<'a> {
+    open: &'a [(f64, f64)],
+    closed: &'a [(f64, f64)],
 }
 
-impl Figure for Direct {
+impl Figure for Direct<'_> {
     fn size(&self) -> (u32, u32) {
         (1200, 720)
     }
@@ -769,8 +837,8 @@ impl Figure for Direct {
                 .map(|(f, x)| (*f, db_floored(*x)))
                 .collect::<Vec<_>>()
         };
-        let open = Curve::new(to_db(&self.open), colour(3).stroke_width(2));
-        let closed = Curve::new(to_db(&self.closed), colour(0).stroke_width(3));
+        let open = Curve::new(to_db(self.open), colour(3).stroke_width(2));
+        let closed = Curve::new(to_db(self.closed), colour(0).stroke_width(3));
         let entries = [
             Entry::line("open loop", open.style),
             Entry::line("closed loop", closed.style),
@@ -806,7 +874,7 @@ struct BodeFigure<'a> {
 }
 
 impl BodeFigure<'_> {
-    /// Magnitude (dB) and unwrapped phase (deg) curves of one entry.
+    /// Magnitude (dB) and phase (deg, one turn) curves of one entry.
     fn curves(
         &self,
         set: &[Option<CmResponse>],
@@ -814,7 +882,7 @@ impl BodeFigure<'_> {
         style: ShapeStyle,
     ) -> (Curve, Curve) {
         let z: Vec<Option<Complex<f64>>> = set.iter().map(|p| p.as_ref().map(&pick)).collect();
-        let phase = unwrapped_phase(&z);
+        let phase = phase_deg(&z);
         let mag = self
             .grid
             .iter()
@@ -822,7 +890,7 @@ impl BodeFigure<'_> {
             .map(|(f, z)| (*f, z.map_or(f64::NAN, |z| db_floored(z.norm()))));
         (
             Curve::new(mag, style),
-            Curve::new(self.grid.iter().copied().zip(phase), style),
+            Curve::new(broken_at_wraps(self.grid, &phase), style),
         )
     }
 }
@@ -843,13 +911,28 @@ impl Figure for BodeFigure<'_> {
         )?;
         let (_, h) = area.dim_in_pixel();
         let (top, bottom) = area.split_vertically(h / 2);
+
+        self.translations(&top, s)?;
+        self.rotations(&bottom, s)
+    }
+}
+
+impl BodeFigure<'_> {
+    /// The top half: per translational axis, |T_ii| (closed, open, the goal) and its phase.
+    fn translations<DB: DrawingBackend>(
+        &self,
+        top: &DrawingArea<DB, Shift>,
+        s: Scale,
+    ) -> Result<(), Error>
+    where
+        DB::ErrorType: 'static,
+    {
         let closed_style = colour(0).stroke_width(3);
         let open_style = colour(3).stroke_width(2);
         let goal = goal_curve(BLACK.stroke_width(1));
-
         // Translations.
         let top = plot::heading(
-            &top,
+            top,
             "translation: T_xx, T_yy, T_zz, the diagonal of the 3x3 transmissibility (m/s²)/(m/s²)",
             s,
         )?;
@@ -893,10 +976,22 @@ impl Figure for BodeFigure<'_> {
                 s,
             )?;
         }
+        Ok(())
+    }
 
+    /// The bottom half: per rotational axis, the angular acceleration per base acceleration
+    /// along x, y and z, and its phase.
+    fn rotations<DB: DrawingBackend>(
+        &self,
+        bottom: &DrawingArea<DB, Shift>,
+        s: Scale,
+    ) -> Result<(), Error>
+    where
+        DB::ErrorType: 'static,
+    {
         // Rotations.
         let bottom = plot::heading(
-            &bottom,
+            bottom,
             "rotation: angular acceleration per base acceleration, (rad/s²)/(m/s²), closed loop (the base does not rotate, TM eq. 76)",
             s,
         )?;
@@ -982,21 +1077,24 @@ mod tests {
     }
 
     #[test]
-    fn phase_unwraps_across_the_branch_cut_and_gaps() {
-        // A lag growing through -180 deg: -170, -190 (not +170), a gap, -210, then a zero.
+    fn phase_is_one_turn_blank_where_there_is_none_and_broken_at_wraps() {
+        // A lag growing through -180 deg: -170, then -190 read as +170; a gap; a zero; a
+        // magnitude under the floor.
         let z = |deg: f64| Some(Complex::from_polar(1.0, deg.to_radians()));
         let zero = Some(Complex::new(0.0, 0.0));
-        let p = unwrapped_phase(&[z(-170.0), z(-190.0), None, z(-210.0), zero]);
-        assert!((p[1] - p[0] + 20.0).abs() < 1e-9, "{p:?}");
-        assert!((p[3] - p[1] + 20.0).abs() < 1e-9, "{p:?}");
-        assert!(p[2].is_nan() && p[4].is_nan(), "{p:?}");
-        // Shifted by whole turns so that the median (-190 deg) reads within (-180, 180].
-        assert!((p[1] - 170.0).abs() < 1e-9, "{p:?}");
-        let q = unwrapped_phase(&[z(10.0), z(-20.0)]);
+        let tiny = Some(Complex::from_polar(1e-11, 0.3));
+        let p = phase_deg(&[z(-170.0), z(-190.0), None, z(-210.0), zero, tiny, z(180.0)]);
         assert!(
-            (q[0] - 10.0).abs() < 1e-9 && (q[1] + 20.0).abs() < 1e-9,
-            "{q:?}"
+            (p[0] + 170.0).abs() < 1e-9 && (p[1] - 170.0).abs() < 1e-9,
+            "{p:?}"
         );
+        assert!((p[3] - 150.0).abs() < 1e-9, "{p:?}");
+        assert!(p[2].is_nan() && p[4].is_nan() && p[5].is_nan(), "{p:?}");
+        assert!((p[6] - 180.0).abs() < 1e-9, "{p:?}");
+        // The wrap from -170 to +170 is a break in the drawn curve, not a vertical line.
+        let drawn = broken_at_wraps(&[1.0, 2.0, 3.0], &[-170.0, 170.0, 160.0]);
+        assert_eq!(drawn.len(), 4, "{drawn:?}");
+        assert!(drawn[1].1.is_nan() && drawn[2] == (2.0, 170.0), "{drawn:?}");
     }
 
     #[test]

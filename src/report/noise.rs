@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use glimit::analysis::freq::db;
-use glimit::analysis::noise::{BAND_RANGE, Residual, Source};
+use glimit::analysis::noise::{BAND_RANGE, Residual, Source, Verdict};
 use glimit::analysis::report::{
     RateSkip, ResidualAcceleration, SAMPLED_LO_HZ, SampledLoop, UNRESOLVED,
 };
@@ -94,49 +94,13 @@ pub fn residual_summary(part: &ResidualAcceleration) -> String {
             return out;
         }
     };
-    let name = requirement_name(part);
-    match r.verdict() {
-        None => {
-            let _ = writeln!(
-                out,
-                "residual acceleration: no band of {} - {} Hz has a requirement; nothing judged",
-                short(BAND_RANGE[0]),
-                short(BAND_RANGE[1])
-            );
-        }
-        Some(v) => {
-            let site = &r.sites[v.site].site.name;
-            let margin = if v.margin_db.is_finite() {
-                format!("margin {:.1} dB", v.margin_db)
-            } else {
-                String::from("margin unbounded: no residual at all")
-            };
-            let _ = write!(
-                out,
-                "residual acceleration: {} {name} (worst band {} Hz, {site} {}: {} micro-g RMS against {} micro-g, {margin})",
-                if v.meets { "MEETS" } else { "EXCEEDS" },
-                short(v.band.centre_hz),
-                AXES[v.axis],
-                micro_g(v.rms),
-                micro_g(v.limit),
-            );
-            if v.rms > 0.0 {
-                let _ = write!(
-                    out,
-                    "; largest contributor there: {} ({:.0} % of the band's mean square)",
-                    v.dominant.name(),
-                    100.0 * v.dominant_share
-                );
-            }
-            out.push('\n');
-        }
-    }
+    residual_verdict_text(&mut out, part, r);
     let _ = writeln!(
         out,
         "residual accelerometer bias {} micro-g: {:.2} mm of travel at the position sensors ({} the {:.1} mm limit)",
         short(part.noise.accelerometer_bias / MICRO_G),
         r.bias_travel * 1e3,
-        if r.bias_travel <= part.travel_limit {
+        if part.bias_within() == Some(true) {
             "within"
         } else {
             "EXCEEDS"
@@ -144,6 +108,45 @@ pub fn residual_summary(part: &ResidualAcceleration) -> String {
         part.travel_limit * 1e3
     );
     out
+}
+
+/// The residual verdict line: the worst band, site and axis against the requirement, and
+/// the source with the largest share there.
+fn residual_verdict_text(out: &mut String, part: &ResidualAcceleration, r: &Residual) {
+    let Some(v) = r.verdict() else {
+        let _ = writeln!(
+            out,
+            "residual acceleration: no band of {} - {} Hz has a requirement; nothing judged",
+            short(BAND_RANGE[0]),
+            short(BAND_RANGE[1])
+        );
+        return;
+    };
+    let site = &r.sites[v.site].site.name;
+    let margin = if v.margin_db.is_finite() {
+        format!("margin {:.1} dB", v.margin_db)
+    } else {
+        String::from("margin unbounded: no residual at all")
+    };
+    let _ = write!(
+        out,
+        "residual acceleration: {} {} (worst band {} Hz, {site} {}: {} micro-g RMS against {} micro-g, {margin})",
+        if v.meets { "MEETS" } else { "EXCEEDS" },
+        requirement_name(part),
+        short(v.band.centre_hz),
+        AXES[v.axis],
+        micro_g(v.rms),
+        micro_g(v.limit),
+    );
+    if v.rms > 0.0 {
+        let _ = write!(
+            out,
+            "; largest contributor there: {} ({:.0} % of the band's mean square)",
+            v.dominant.name(),
+            100.0 * v.dominant_share
+        );
+    }
+    out.push('\n');
 }
 
 /// Writes `residual.csv`, `.svg` and `.png` (or removes stale ones when there is no
@@ -225,6 +228,35 @@ struct ResidualFigure<'a> {
     name: String,
 }
 
+/// The residual figure's legend: each curve (or `none` for an empty one), the verdict and
+/// its margin, and how the sources combine.
+fn residual_legend(curves: &[(String, Curve)], verdict: Option<&Verdict>) -> Vec<Entry> {
+    let mut entries: Vec<Entry> = curves
+        .iter()
+        .map(|(label, c)| {
+            if c.segments.is_empty() {
+                Entry::note(format!("{label}: none"))
+            } else {
+                Entry::line(label.clone(), c.style)
+            }
+        })
+        .collect();
+    entries.push(Entry::note(""));
+    if let Some(v) = verdict {
+        entries.push(Entry::note(if v.meets { "meets" } else { "exceeds" }));
+        if v.margin_db.is_finite() {
+            entries.push(Entry::note(format!(
+                "margin {:.1} dB at {} Hz",
+                v.margin_db,
+                short(v.band.centre_hz)
+            )));
+        }
+    }
+    entries.push(Entry::note("sources independent:"));
+    entries.push(Entry::note("mean squares add"));
+    entries
+}
+
 impl Figure for ResidualFigure<'_> {
     fn size(&self) -> (u32, u32) {
         (1200, 720)
@@ -269,29 +301,7 @@ impl Figure for ResidualFigure<'_> {
             ));
         }
         let drawn: Vec<Curve> = curves.iter().map(|(_, c)| c.clone()).collect();
-        let mut entries: Vec<Entry> = curves
-            .iter()
-            .map(|(label, c)| {
-                if c.segments.is_empty() {
-                    Entry::note(format!("{label}: none"))
-                } else {
-                    Entry::line(label.clone(), c.style)
-                }
-            })
-            .collect();
-        entries.push(Entry::note(""));
-        if let Some(v) = verdict {
-            entries.push(Entry::note(if v.meets { "meets" } else { "exceeds" }));
-            if v.margin_db.is_finite() {
-                entries.push(Entry::note(format!(
-                    "margin {:.1} dB at {} Hz",
-                    v.margin_db,
-                    short(v.band.centre_hz)
-                )));
-            }
-        }
-        entries.push(Entry::note("sources independent:"));
-        entries.push(Entry::note("mean squares add"));
+        let entries = residual_legend(&curves, verdict.as_ref());
         let panel = FreqPanel {
             curves: &drawn,
             hz: (BAND_RANGE[0], BAND_RANGE[1]),
@@ -340,6 +350,26 @@ fn setup(part: &SampledLoop) -> String {
 /// The summary line.
 pub fn sampled_summary(part: &SampledLoop) -> String {
     let mut out = format!("sampled loop: {}: ", setup(part));
+    sampled_stability_text(&mut out, part);
+    sampled_comparison_text(&mut out, part);
+    rate_search_text(&mut out, part);
+    if let Some(why) = &part.skipped {
+        let why = match why {
+            RateSkip::NominalUnstable => {
+                String::from("the continuous nominal closed loop is unstable")
+            }
+            RateSkip::UnstableVertices { unstable, count } => format!(
+                "{unstable} of the {count} vertices are unstable in continuous time, which sampling faster only approaches"
+            ),
+        };
+        let _ = write!(out, "; slowest robust rate not searched: {why}");
+    }
+    out.push('\n');
+    out
+}
+
+/// The sampled loop's stability at `[control]` `sample_hz`, and whether it is resolved.
+fn sampled_stability_text(out: &mut String, part: &SampledLoop) {
     match &part.stability {
         Err(e) => {
             let _ = write!(out, "not computed: {e}");
@@ -359,6 +389,10 @@ pub fn sampled_summary(part: &SampledLoop) -> String {
             }
         }
     }
+}
+
+/// How far the sampled loop is from the continuous one below fs/10.
+fn sampled_comparison_text(out: &mut String, part: &SampledLoop) {
     match &part.comparison {
         Some(Ok(c)) => {
             let (diff, hz) = c.worst_below_tenth;
@@ -382,6 +416,10 @@ pub fn sampled_summary(part: &SampledLoop) -> String {
         }
         None => {}
     }
+}
+
+/// The slowest robust rate the search found, or why it found none.
+fn rate_search_text(out: &mut String, part: &SampledLoop) {
     match &part.rate {
         Some(Ok(r)) => {
             let over = match r.points {
@@ -432,19 +470,6 @@ pub fn sampled_summary(part: &SampledLoop) -> String {
         }
         None => {}
     }
-    if let Some(why) = &part.skipped {
-        let why = match why {
-            RateSkip::NominalUnstable => {
-                String::from("the continuous nominal closed loop is unstable")
-            }
-            RateSkip::UnstableVertices { unstable, count } => format!(
-                "{unstable} of the {count} vertices are unstable in continuous time, which sampling faster only approaches"
-            ),
-        };
-        let _ = write!(out, "; slowest robust rate not searched: {why}");
-    }
-    out.push('\n');
-    out
 }
 
 /// Writes `sampled.csv`, `.svg` and `.png` (or removes stale ones when the comparison

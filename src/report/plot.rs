@@ -602,6 +602,28 @@ where
     legend(&side, entries, 24, s)
 }
 
+/// A frequency panel's y range and tick step for the values' span `(lo, hi)` (empty:
+/// `lo > hi`): whole steps of 10 or 20 dB above the floor, or of 45 or 90 degrees.
+fn y_axis(axis: FreqAxis, (lo, hi): (f64, f64)) -> (f64, f64, f64) {
+    let (lo, hi, step) = match axis {
+        FreqAxis::Db { floor } => {
+            let (lo, hi) = if lo > hi {
+                (-80.0, 20.0)
+            } else {
+                (lo.max(floor), hi.max(lo.max(floor)))
+            };
+            (lo, hi, if hi - lo > 100.0 { 20.0 } else { 10.0 })
+        }
+        FreqAxis::Phase => {
+            let (lo, hi) = if lo > hi { (-180.0, 180.0) } else { (lo, hi) };
+            (lo, hi, if hi - lo > 360.0 { 90.0 } else { 45.0 })
+        }
+    };
+    let lo = (lo / step).floor() * step;
+    let hi = ((hi / step).ceil() * step).max(lo + step);
+    (lo, hi, step)
+}
+
 /// Draws a frequency panel: its curves over its frequency range on its y axis.
 pub fn freq_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -623,27 +645,7 @@ where
         .flat_map(|c| c.segments.iter().flatten())
         .filter(|p| p.0 >= hz.0 && p.0 <= hz.1)
         .map(|p| p.1);
-    let (lo, hi) = span(values);
-    let (lo, hi, step) = match axis {
-        FreqAxis::Db { floor } => {
-            let (lo, hi) = if lo > hi {
-                (-80.0, 20.0)
-            } else {
-                (lo.max(floor), hi.max(lo.max(floor)))
-            };
-            let step = if hi - lo > 100.0 { 20.0 } else { 10.0 };
-            let lo = (lo / step).floor() * step;
-            let hi = ((hi / step).ceil() * step).max(lo + step);
-            (lo, hi, step)
-        }
-        FreqAxis::Phase => {
-            let (lo, hi) = if lo > hi { (-180.0, 180.0) } else { (lo, hi) };
-            let step = if hi - lo > 360.0 { 90.0 } else { 45.0 };
-            let lo = (lo / step).floor() * step;
-            let hi = ((hi / step).ceil() * step).max(lo + step);
-            (lo, hi, step)
-        }
-    };
+    let (lo, hi, step) = y_axis(axis, span(values));
     let n_y = ((hi - lo) / step).round() as usize + 1;
     let mut chart = ChartBuilder::on(area)
         .margin_top(s.u(8))

@@ -139,12 +139,20 @@ fn a_layout_that_misses_yaw_is_a_located_error_naming_the_axis() {
         let (spec, reference) = load(path);
         assert!(layout_errors(&spec, &reference).is_empty(), "{path}");
     }
-    // The CLI: check (and every command that closes a loop) exits 2 with those lines before
+    // The CLI: check (and every analysis command) exits 2 with those lines before
     // any analysis; model still builds the open-loop model, with the same facts as warnings.
     let expected: String = errors.iter().map(|e| format!("error: {e}\n")).collect();
     for args in [
         &["check", "tests/bad-layouts/radial.toml"][..],
         &["robust", "tests/bad-layouts/radial.toml", "--draws", "1"],
+        &[
+            "simulate",
+            "tests/bad-layouts/radial.toml",
+            "--case",
+            "1",
+            "--out",
+            "/nonexistent/x",
+        ],
     ] {
         let out = glimit(args);
         let (stdout, stderr) = text(&out);

@@ -13,6 +13,7 @@
 //! - the sampled-data loop and the slowest robust rate ([`SampledLoop`]).
 
 mod cases;
+mod curves;
 mod json;
 mod layout;
 mod residual;
@@ -24,6 +25,7 @@ use alloc::string::String;
 use alloc::vec::Vec;
 
 pub use cases::{CaseOutcome, CaseVerdict, Model, Settling};
+pub use curves::{DIRECT_HZ, FrequencyCurves};
 pub use layout::{LayoutError, layout_errors};
 pub use residual::ResidualAcceleration;
 pub use robustness::{
