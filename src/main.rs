@@ -116,6 +116,10 @@ struct Sampling {
     /// number of threads).
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Print each stage's wall time to stderr when the command ends (design, modes, cases,
+    /// mu, vertices, Monte Carlo, margins, residual, sampled loop, rate search, files).
+    #[arg(long)]
+    timings: bool,
 }
 
 #[derive(Args)]
@@ -274,13 +278,13 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
     };
     report::preflight(parts, &dir).map_err(output_error)?;
     let started = std::time::SystemTime::now();
-    let steps = cli::progress::Steps::new(parts.stages().len() + 1);
+    let mut steps = cli::progress::Steps::new(parts.stages().len() + 1, args.sampling.timings);
     let options = Options {
         draws: args.sampling.draws,
         seed: args.sampling.seed,
     };
     let report = Report::run(&spec, &reference, parts, options, &mut |stage| {
-        steps.start(&cli::summary::stage_text(stage, parts))
+        steps.start(&cli::summary::stage_text(stage))
     })
     .map_err(|e| fail(&e))?;
     steps.start("plots and files");
@@ -564,13 +568,13 @@ fn robust_command(args: &RobustArgs) -> Result<String, Vec<String>> {
     let (spec, reference) = load_for_control(&args.spec, &args.set)?;
     let file = args.spec.display().to_string();
     let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
-    let steps = cli::progress::Steps::new(Parts::Robust.stages().len());
+    let mut steps = cli::progress::Steps::new(Parts::Robust.stages().len(), args.sampling.timings);
     let options = Options {
         draws: args.sampling.draws,
         seed: args.sampling.seed,
     };
     let report = Report::run(&spec, &reference, Parts::Robust, options, &mut |stage| {
-        steps.start(&cli::summary::stage_text(stage, Parts::Robust))
+        steps.start(&cli::summary::stage_text(stage))
     })
     .map_err(|e| fail(&e))?;
     drop(steps);

@@ -4,24 +4,27 @@
 use std::fmt::Write as _;
 
 use glimit::analysis::modes::Mode;
-use glimit::analysis::report::{CaseOutcome, CaseVerdict, Parts, Report, Settling, Stage};
+use glimit::analysis::report::{CaseOutcome, CaseVerdict, Report, Settling, Stage};
+use glimit::analysis::robust::AssessStage;
 
 use crate::report::noise::{residual_summary, sampled_summary};
 use crate::robust;
 
 /// What the progress bar says while `stage` of `parts` runs.
-pub fn stage_text(stage: Stage, parts: Parts) -> String {
+pub fn stage_text(stage: Stage) -> String {
     match stage {
         Stage::Design => String::from("controller design over the declared uncertainty set"),
         Stage::Modes => String::from("the open-loop modes"),
         Stage::Case(c) => format!("case {}: linear and nonlinear simulation", c.number()),
-        Stage::Robustness => {
-            String::from("robustness: mu, vertices, Monte Carlo, travel, transmissibility")
-        }
+        Stage::Robustness(s) => String::from(match s {
+            AssessStage::Nominal => "robustness: the nominal closed loop",
+            AssessStage::Mu => "robustness: mu over the set",
+            AssessStage::Vertices => "robustness: every vertex of the set",
+            AssessStage::MonteCarlo => "robustness: the Monte Carlo",
+            AssessStage::Margins => "robustness: transmissibility, travel and margins",
+        }),
         Stage::Residual => String::from("residual acceleration"),
-        Stage::Sampled if parts == Parts::Report => {
-            String::from("the sampled loop (slowest robust rate over the set)")
-        }
+        Stage::RateSearch => String::from("the slowest robust rate over the set"),
         Stage::Sampled => String::from("the sampled loop"),
     }
 }

@@ -31,21 +31,27 @@ const GAINS: Gains = Gains {
     cancellation: 1.0,
 };
 
-/// specs/glimit.toml with a `[control]` table, written to a scratch file.
+/// specs/glimit.toml with a `[control]` table, written to a scratch file once for the whole
+/// test binary (its tests run in parallel in one process: a file rewritten by each could be
+/// read half-written by another).
 fn with_control() -> PathBuf {
-    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml");
-    let text = std::fs::read_to_string(base).unwrap();
-    assert!(!text.contains("[control]"));
-    let path = scratch("glimit-control.toml");
-    std::fs::write(
-        &path,
-        format!(
-            "{text}\n[control]\nposition_hz = {:e}\nacceleration_hz = {:e}\nleak_hz = {:e}\ncancellation = {:e}\n",
-            GAINS.position_hz, GAINS.acceleration_hz, GAINS.leak_hz, GAINS.cancellation
-        ),
-    )
-    .unwrap();
-    path
+    static PATH: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    PATH.get_or_init(|| {
+        let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml");
+        let text = std::fs::read_to_string(base).unwrap();
+        assert!(!text.contains("[control]"));
+        let path = scratch("glimit-control.toml");
+        std::fs::write(
+            &path,
+            format!(
+                "{text}\n[control]\nposition_hz = {:e}\nacceleration_hz = {:e}\nleak_hz = {:e}\ncancellation = {:e}\n",
+                GAINS.position_hz, GAINS.acceleration_hz, GAINS.leak_hz, GAINS.cancellation
+            ),
+        )
+        .unwrap();
+        path
+    })
+    .clone()
 }
 
 fn matrices_of(path: &Path) -> Matrices {

@@ -11,7 +11,7 @@ use glimit::analysis::report::{
     CaseOutcome, CaseVerdict, Judgement, Model, Options, Parts, RateSkip, Report,
     ResidualAcceleration, Robustness, Search, Settling, Stage, UNRESOLVED, Warning, warnings,
 };
-use glimit::analysis::robust::Verdict;
+use glimit::analysis::robust::{AssessStage, Verdict};
 use glimit::analysis::simulate::Trace;
 use glimit::analysis::stability::Stability;
 use glimit::spec::Spec;
@@ -232,7 +232,10 @@ fn freq_report() -> &'static Report {
         )
         .unwrap();
         assert_eq!(stages, Parts::Freq.stages());
-        assert_eq!(stages, [Stage::Design, Stage::Robustness, Stage::Sampled]);
+        let robustness = AssessStage::ALL.map(Stage::Robustness);
+        assert_eq!(stages[0], Stage::Design);
+        assert_eq!(stages[1..6], robustness);
+        assert_eq!(stages[6..], [Stage::Sampled]);
         r
     })
 }

@@ -39,7 +39,7 @@ pub use warnings::{CONDITION_WARNING, Warning, model_warnings, spec_warnings, wa
 use crate::analysis::cases::{Case, RunError, run};
 use crate::analysis::control::Gains;
 use crate::analysis::modes::{Mode, ModesError};
-use crate::analysis::robust::{DesignError, UncertaintySet, assess};
+use crate::analysis::robust::{AssessStage, DesignError, UncertaintySet, assess_observed};
 use crate::error::ModelError;
 use crate::matrices::Matrices;
 use crate::reference::Reference;
@@ -88,12 +88,15 @@ pub enum Stage {
     Modes,
     /// One of the TM's cases on both models.
     Case(Case),
-    /// mu, the vertices, the Monte Carlo, the travel and the transmissibility.
-    Robustness,
+    /// One step of robustness: mu, the vertices, the Monte Carlo, the travel and the
+    /// transmissibility.
+    Robustness(AssessStage),
     /// The residual acceleration.
     Residual,
-    /// The sampled loop (and, for the report, the slowest robust rate).
+    /// The sampled loop at the spec's rate.
     Sampled,
+    /// The slowest rate that keeps every plant of the set stable (`report` only).
+    RateSearch,
 }
 
 impl Parts {
@@ -103,12 +106,22 @@ impl Parts {
             Parts::Report => {
                 let mut s = alloc::vec![Stage::Design, Stage::Modes];
                 s.extend(Case::ALL.iter().map(|c| Stage::Case(*c)));
-                s.extend([Stage::Robustness, Stage::Residual, Stage::Sampled]);
+                s.extend(AssessStage::ALL.map(Stage::Robustness));
+                s.extend([Stage::Residual, Stage::Sampled, Stage::RateSearch]);
                 s
             }
             Parts::Case(c) => alloc::vec![Stage::Design, Stage::Case(c)],
-            Parts::Freq => alloc::vec![Stage::Design, Stage::Robustness, Stage::Sampled],
-            Parts::Robust => alloc::vec![Stage::Design, Stage::Robustness],
+            Parts::Freq => {
+                let mut s = alloc::vec![Stage::Design];
+                s.extend(AssessStage::ALL.map(Stage::Robustness));
+                s.push(Stage::Sampled);
+                s
+            }
+            Parts::Robust => {
+                let mut s = alloc::vec![Stage::Design];
+                s.extend(AssessStage::ALL.map(Stage::Robustness));
+                s
+            }
         }
     }
 }
@@ -227,14 +240,14 @@ impl Report {
         if matches!(parts, Parts::Case(_)) {
             return Ok(report);
         }
-        progress(Stage::Robustness);
         let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
-        let a = assess(
+        let a = assess_observed(
             config,
             &set,
             &report.controller.gains,
             options.draws,
             options.seed,
+            &mut |s| progress(Stage::Robustness(s)),
         )?;
         let robustness = Robustness::new(a, &report.matrices);
         if parts == Parts::Report {
@@ -250,19 +263,24 @@ impl Report {
         if parts != Parts::Robust {
             progress(Stage::Sampled);
             let a = &robustness.assessment;
-            let search = if parts == Parts::Report {
-                Search::for_assessment(a)
-            } else {
-                Search::No
-            };
-            report.sampled = Some(SampledLoop::new(
+            let mut sampled = SampledLoop::new(
                 config,
                 &report.matrices,
                 &a.controller,
                 spec.sampling(&report.controller.gains),
                 report.controller.gains.acceleration_hz,
-                search,
-            ));
+                Search::No,
+            );
+            if parts == Parts::Report {
+                progress(Stage::RateSearch);
+                sampled.search(
+                    config,
+                    &a.controller,
+                    report.controller.gains.acceleration_hz,
+                    Search::for_assessment(a),
+                );
+            }
+            report.sampled = Some(sampled);
         }
         report.robustness = Some(robustness);
         Ok(report)

@@ -125,29 +125,41 @@ impl SampledLoop {
             }
             _ => None,
         };
-        let range = [RATE_FLOOR_HZ, sampling.sample_hz.max(RATE_TOP_HZ)];
+        let mut sampled = SampledLoop {
+            sampling,
+            stability,
+            comparison,
+            rate: None,
+            skipped: None,
+            range: [RATE_FLOOR_HZ, sampling.sample_hz.max(RATE_TOP_HZ)],
+        };
+        sampled.search(config, k, prewarp_hz, search);
+        sampled
+    }
+
+    /// Runs the rate search `search` asks for (none for [`Search::No`]), over
+    /// [`SampledLoop::range`], replacing any earlier answer.
+    pub fn search(&mut self, config: &Config, k: &Controller, prewarp_hz: f64, search: Search<'_>) {
         // The search probes other rates: Tustin prewarped at the acceleration bandwidth
         // itself, capped at a quarter of each rate (not at the configured rate's cap).
         let unprewarped = Sampling {
             prewarp_hz: Some(prewarp_hz),
-            ..sampling
+            ..self.sampling
         };
-        let (rate, skipped) = match search {
+        (self.rate, self.skipped) = match search {
             Search::No => (None, None),
             Search::Skip(why) => (None, Some(why)),
             Search::Over(set) => (
-                Some(slowest_robust_rate(config, set, k, &unprewarped, range)),
+                Some(slowest_robust_rate(
+                    config,
+                    set,
+                    k,
+                    &unprewarped,
+                    self.range,
+                )),
                 None,
             ),
         };
-        SampledLoop {
-            sampling,
-            stability,
-            comparison,
-            rate,
-            skipped,
-            range,
-        }
     }
 
     /// Whether the nominal discrete loop's verdict is resolved: its largest eigenvalue

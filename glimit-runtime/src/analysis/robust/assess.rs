@@ -176,6 +176,33 @@ impl Assessment {
 /// Why an assessment failed.
 pub type AssessError = super::design::DesignError;
 
+/// The steps of [`assess`], in order, for a progress display or a stage timer
+/// ([`assess_observed`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AssessStage {
+    /// The controller on the nominal plant, the closed and open loops' eigenvalues, the LFT.
+    Nominal,
+    /// mu over its grid.
+    Mu,
+    /// The vertex sweep on the exact plants.
+    Vertices,
+    /// The Monte Carlo on the exact plants.
+    MonteCarlo,
+    /// The nominal and open-loop transmissibility, the travel budget and the margins.
+    Margins,
+}
+
+impl AssessStage {
+    /// Every stage, in the order [`assess`] runs them.
+    pub const ALL: [AssessStage; 5] = [
+        AssessStage::Nominal,
+        AssessStage::Mu,
+        AssessStage::Vertices,
+        AssessStage::MonteCarlo,
+        AssessStage::Margins,
+    ];
+}
+
 /// Assesses `gains` on `config` over `set`: the nominal loop, mu, the vertices (when at most
 /// 2^12), `draws` Monte Carlo draws from `seed`, the travel budget, and the transmissibility.
 pub fn assess(
@@ -185,6 +212,19 @@ pub fn assess(
     draws: usize,
     seed: u64,
 ) -> Result<Assessment, AssessError> {
+    assess_observed(config, set, gains, draws, seed, &mut |_| {})
+}
+
+/// [`assess`], calling `progress` as each of its stages starts.
+pub fn assess_observed(
+    config: &Config,
+    set: &UncertaintySet,
+    gains: &Gains,
+    draws: usize,
+    seed: u64,
+    progress: &mut dyn FnMut(AssessStage),
+) -> Result<Assessment, AssessError> {
+    progress(AssessStage::Nominal);
     let nominal = Matrices::from_reference(&Reference::new(config.clone())?);
     let controller = Controller::design(&nominal, gains, Loops::BOTH)?;
     let open_controller = Controller::design(&nominal, gains, Loops::OFF)?;
@@ -194,6 +234,7 @@ pub fn assess(
     let open_eig = eigenvalues(&nominal.a).map_err(super::MuCurveError::from)?;
     let nominal_stability = Stability::of(&eig);
     let lft = Lft::new(config, set, &controller)?;
+    progress(AssessStage::Mu);
     let mu = if nominal_stability.is_stable() {
         Some(mu_curve(&lft, &mu_grid(&lft)?)?)
     } else {
@@ -203,6 +244,7 @@ pub fn assess(
     modes.extend(resonances(&open_eig));
     let grid = envelope_grid(&modes);
     let sites = sites(config);
+    progress(AssessStage::Vertices);
     let vertices = match vertices(set) {
         Some(v) => Some(sweep(
             config,
@@ -215,6 +257,7 @@ pub fn assess(
         )?),
         None => None,
     };
+    progress(AssessStage::MonteCarlo);
     let draws = monte_carlo(set, draws, seed);
     let monte_carlo = sweep(
         config,
@@ -225,6 +268,7 @@ pub fn assess(
         &grid,
         &sites,
     )?;
+    progress(AssessStage::Margins);
     let response = SiteResponse::new(&cl, &sites);
     let nominal_t: Vec<Vec<f64>> = grid
         .iter()

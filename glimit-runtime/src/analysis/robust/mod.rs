@@ -22,7 +22,7 @@ pub mod travel;
 
 use alloc::vec::Vec;
 
-pub use assess::{Assessment, Verdict, assess};
+pub use assess::{AssessStage, Assessment, Verdict, assess, assess_observed};
 pub use design::{Design, DesignError, design};
 pub use lft::Lft;
 pub use set::{Parameter, Ranges, UncertaintySet};
