@@ -115,91 +115,117 @@ pub fn db(x: f64) -> f64 {
 /// dense LU: the Monte Carlo evaluates thousands of responses per plant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hessenberg {
-    h: DMatrix<f64>,
-    b: DMatrix<f64>,
-    c: DMatrix<f64>,
+    /// The number of states.
+    n: usize,
+    /// `H`, row-major (`h[i * n + j]`).
+    h: Vec<f64>,
+    /// `Q^T B`, row-major (`n x k`).
+    b: Vec<f64>,
+    /// `C Q`, row-major (`p x n`).
+    c: Vec<f64>,
     d: DMatrix<f64>,
+    /// The largest |h_ij| off the diagonal: with the diagonal's |j w - h_ii|, the largest
+    /// modulus of `j w I - H`, the scale of the singularity test.
+    off_diagonal: f64,
+}
+
+/// `m` in row-major order.
+fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
+    m.transpose().as_slice().to_vec()
 }
 
 impl Hessenberg {
     /// Reduces `(A, B, C, D)`.
     pub fn new(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>, d: &DMatrix<f64>) -> Self {
         let (q, h) = a.clone().hessenberg().unpack();
+        let off_diagonal = (0..h.nrows())
+            .flat_map(|i| (0..h.ncols()).filter(move |j| *j != i).map(move |j| (i, j)))
+            .map(|ij| h[ij].abs())
+            .fold(0.0, f64::max);
         Hessenberg {
-            b: q.transpose() * b,
-            c: c * &q,
-            h,
+            n: h.nrows(),
+            b: row_major(&(q.transpose() * b)),
+            c: row_major(&(c * &q)),
+            h: row_major(&h),
             d: d.clone(),
+            off_diagonal,
         }
     }
 
     /// `C (j w I - A)^-1 B + D` at `hz`, or `None` where `j w` is (numerically) an eigenvalue
     /// or the result is not finite.
+    ///
+    /// Gaussian elimination of the upper Hessenberg `j w I - H` (one sub-diagonal entry per
+    /// column, partial pivoting between rows r and r + 1), back substitution, then `C X + D`.
+    /// A pivot at most 1e-14 of the largest modulus of `j w I - H` is singular. Moduli are
+    /// compared squared (no `hypot` in the loop: it was a fifth of the Monte Carlo's time).
     pub fn at(&self, hz: f64) -> Option<DMatrix<Complex<f64>>> {
-        let n = self.h.nrows();
-        let k = self.b.ncols();
+        let n = self.n;
+        let k = self.d.ncols();
+        let p = self.d.nrows();
+        let zero = Complex::new(0.0, 0.0);
         let jw = Complex::new(0.0, core::f64::consts::TAU * hz);
         // Row-major working copies: m = j w I - H (upper Hessenberg), x = B.
-        let mut m: Vec<Complex<f64>> = Vec::with_capacity(n * n);
+        let mut m: Vec<Complex<f64>> = self.h.iter().map(|h| zero - h).collect();
         for i in 0..n {
-            for j in 0..n {
-                let d = if i == j { jw } else { Complex::new(0.0, 0.0) };
-                m.push(d - self.h[(i, j)]);
-            }
+            m[i * n + i] = jw - self.h[i * n + i];
         }
-        let mut x: Vec<Complex<f64>> = Vec::with_capacity(n * k);
-        for i in 0..n {
-            for j in 0..k {
-                x.push(Complex::new(self.b[(i, j)], 0.0));
-            }
-        }
-        let scale = m.iter().map(|z| z.modulus()).fold(0.0, f64::max);
-        // Gaussian elimination of an upper Hessenberg matrix: one sub-diagonal entry per
-        // column, partial pivoting between rows k and k + 1.
+        let mut x: Vec<Complex<f64>> = self.b.iter().map(|b| Complex::new(*b, 0.0)).collect();
+        // max |m_ij|^2: the off-diagonal entries are real (|-h_ij|, kept from the reduction),
+        // so only the diagonal's moduli are taken here.
+        let scale_sq = (0..n)
+            .map(|i| m[i * n + i].norm_sqr())
+            .fold(self.off_diagonal * self.off_diagonal, f64::max);
+        let tiny_sq = 1e-28 * scale_sq; // (1e-14 scale)^2
+        let singular = |z: Complex<f64>| {
+            let q = z.norm_sqr();
+            q.is_nan() || q <= tiny_sq
+        };
         for r in 0..n.saturating_sub(1) {
-            if m[(r + 1) * n + r].modulus() > m[r * n + r].modulus() {
-                for j in r..n {
-                    m.swap(r * n + j, (r + 1) * n + j);
-                }
-                for j in 0..k {
-                    x.swap(r * k + j, (r + 1) * k + j);
-                }
+            let (top, bottom) = m.split_at_mut((r + 1) * n);
+            let (row, next) = (&mut top[r * n..], &mut bottom[..n]);
+            let (xtop, xbottom) = x.split_at_mut((r + 1) * k);
+            let (xrow, xnext) = (&mut xtop[r * k..], &mut xbottom[..k]);
+            if next[r].norm_sqr() > row[r].norm_sqr() {
+                row[r..].swap_with_slice(&mut next[r..]);
+                xrow.swap_with_slice(xnext);
             }
-            let pivot = m[r * n + r];
-            if pivot.modulus().is_nan() || pivot.modulus() <= 1e-14 * scale {
+            let pivot = row[r];
+            if singular(pivot) {
                 return None;
             }
-            let f = m[(r + 1) * n + r] / pivot;
-            if f.modulus() != 0.0 {
-                for j in r..n {
-                    let v = m[r * n + j];
-                    m[(r + 1) * n + j] -= f * v;
+            let f = next[r] / pivot;
+            if f.re != 0.0 || f.im != 0.0 {
+                for (t, v) in next[r..].iter_mut().zip(&row[r..]) {
+                    *t -= f * v;
                 }
-                for j in 0..k {
-                    let v = x[r * k + j];
-                    x[(r + 1) * k + j] -= f * v;
+                for (t, v) in xnext.iter_mut().zip(xrow.iter()) {
+                    *t -= f * v;
                 }
             }
         }
+        let mut acc = alloc::vec![zero; k];
         for i in (0..n).rev() {
             let pivot = m[i * n + i];
-            if pivot.modulus().is_nan() || pivot.modulus() <= 1e-14 * scale {
+            if singular(pivot) {
                 return None;
             }
             let inv = Complex::new(1.0, 0.0) / pivot;
-            for j in 0..k {
-                let mut acc = x[i * k + j];
-                for l in i + 1..n {
-                    acc -= m[i * n + l] * x[l * k + j];
+            acc.copy_from_slice(&x[i * k..(i + 1) * k]);
+            for l in i + 1..n {
+                let mil = m[i * n + l];
+                for (a, xl) in acc.iter_mut().zip(&x[l * k..(l + 1) * k]) {
+                    *a -= mil * xl;
                 }
-                x[i * k + j] = acc * inv;
+            }
+            for (xi, a) in x[i * k..(i + 1) * k].iter_mut().zip(&acc) {
+                *xi = a * inv;
             }
         }
-        let p = self.c.nrows();
         let g = DMatrix::from_fn(p, k, |i, j| {
             let mut acc = Complex::new(self.d[(i, j)], 0.0);
-            for l in 0..n {
-                acc += x[l * k + j] * self.c[(i, l)];
+            for (l, c) in self.c[i * n..(i + 1) * n].iter().enumerate() {
+                acc += x[l * k + j] * c;
             }
             acc
         });
