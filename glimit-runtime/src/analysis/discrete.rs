@@ -149,6 +149,18 @@ pub fn zoh<T: RealField + Copy, const N: usize, const M: usize>(
     b: &SMatrix<T, N, M>,
     h: T,
 ) -> Option<(SMatrix<T, N, N>, SMatrix<T, N, M>)> {
+    let (phi, psi) = hold(a, h)?;
+    let bd = psi * b;
+    (phi.iter().all(|v| v.is_finite()) && bd.iter().all(|v| v.is_finite())).then_some((phi, bd))
+}
+
+/// The two matrices of [`zoh`] before the input is applied: `(Phi(h), Psi(h))`, with
+/// `Ad = Phi(h)` and `Bd = Psi(h) B` for any `B` (so one hold serves several inputs, each
+/// `Bd` exactly [`zoh`]'s); `None` for a step that is not finite and positive.
+pub fn hold<T: RealField + Copy, const N: usize>(
+    a: &SMatrix<T, N, N>,
+    h: T,
+) -> Option<(SMatrix<T, N, N>, SMatrix<T, N, N>)> {
     if !(h.is_finite() && h > T::zero()) {
         return None;
     }
@@ -172,8 +184,7 @@ pub fn zoh<T: RealField + Copy, const N: usize, const M: usize>(
         psi = (id + phi) * psi;
         phi = phi * phi;
     }
-    let bd = psi * b;
-    (phi.iter().all(|v| v.is_finite()) && bd.iter().all(|v| v.is_finite())).then_some((phi, bd))
+    Some((phi, psi))
 }
 
 /// One step of `x[k+1] = Ad x[k] + Bd u[k]`.

@@ -16,7 +16,7 @@ use alloc::vec::Vec;
 use nalgebra::{DMatrix, SMatrix, SVector};
 
 use crate::analysis::control::{ClosedLoop, Controller};
-use crate::analysis::discrete::zoh;
+use crate::analysis::discrete::hold;
 use crate::analysis::eigen::{EigenError, eigenvalues};
 use crate::matrices::Matrices;
 
@@ -84,42 +84,56 @@ fn bias_input(m: &Matrices, k: &Controller, bias: &DMatrix<f64>) -> DMatrix<f64>
     col
 }
 
-/// The peak of `max_i |C_pos x|` over the step response of `x' = A x + b`, from rest.
-fn peak(
+/// The peak of `max_i |C_pos x|` over the step response of `x' = A x + b`, from rest, and
+/// when it occurs, for each of `inputs` (one hold per time segment serves them all).
+fn peaks(
     a: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
+    inputs: &[SVector<f64, N>],
     c: &DMatrix<f64>,
     horizon: f64,
-) -> Result<(f64, f64), TravelError> {
+) -> Result<Vec<(f64, f64)>, TravelError> {
     let rows: Vec<SVector<f64, N>> = c
         .row_iter()
         .map(|r| SVector::<f64, N>::from_iterator(r.iter().copied()))
         .collect();
-    let mut x = SVector::<f64, N>::zeros();
-    let (mut best, mut when) = (0.0f64, 0.0);
-    let mut t = 0.0;
+    let mut x = alloc::vec![SVector::<f64, N>::zeros(); inputs.len()];
+    let mut out = alloc::vec![(0.0f64, 0.0f64); inputs.len()];
+    if inputs.is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut t0 = 0.0;
     // Segments of STEPS steps, each ten times longer than the last: 0.2 s steps to 100 s,
     // then 2 s to 1000 s, and so on to the horizon (the displacement peaks after tens of
     // seconds or more: the position loop's corner is below 0.1 Hz).
     let mut h = 100.0 / STEPS as f64;
-    while t < horizon {
-        let (ad, bd) = zoh(a, &SMatrix::<f64, N, 1>::from_column_slice(b.as_slice()), h)
-            .ok_or(TravelError::Discretization)?;
-        for _ in 0..STEPS {
-            x = ad * x + bd;
-            t += h;
-            let worst = rows.iter().map(|r| r.dot(&x).abs()).fold(0.0, f64::max);
-            if !worst.is_finite() {
+    while t0 < horizon {
+        let (ad, psi) = hold(a, h).ok_or(TravelError::Discretization)?;
+        let mut t_end = t0;
+        for ((b, x), (best, when)) in inputs.iter().zip(&mut x).zip(&mut out) {
+            // Bd = Psi b, exactly zoh's.
+            let bd = psi * SMatrix::<f64, N, 1>::from_column_slice(b.as_slice());
+            if !(ad.iter().all(|v| v.is_finite()) && bd.iter().all(|v| v.is_finite())) {
                 return Err(TravelError::Discretization);
             }
-            if worst > best {
-                best = worst;
-                when = t;
+            let mut t = t0;
+            for _ in 0..STEPS {
+                *x = ad * *x + bd;
+                t += h;
+                let worst = rows.iter().map(|r| r.dot(x).abs()).fold(0.0, f64::max);
+                if !worst.is_finite() {
+                    return Err(TravelError::Discretization);
+                }
+                if worst > *best {
+                    *best = worst;
+                    *when = t;
+                }
             }
+            t_end = t;
         }
+        t0 = t_end;
         h *= 10.0;
     }
-    Ok((best, when))
+    Ok(out)
 }
 
 /// A closed loop prepared for step responses.
@@ -156,14 +170,18 @@ impl Steps {
 
     /// The worst axis of the step responses to `input(axis)`.
     fn worst(&self, input: &dyn Fn(usize) -> DMatrix<f64>) -> Result<Travel, TravelError> {
+        let inputs: Vec<SVector<f64, N>> = (0..3)
+            .map(|axis| SVector::<f64, N>::from_column_slice(input(axis).as_slice()))
+            .collect();
         let mut out = Travel {
             peak: 0.0,
             axis: 0,
             at: 0.0,
         };
-        for axis in 0..3 {
-            let b = SVector::<f64, N>::from_column_slice(input(axis).as_slice());
-            let (p, at) = peak(&self.a, &b, &self.c_pos, self.horizon)?;
+        for (axis, (p, at)) in peaks(&self.a, &inputs, &self.c_pos, self.horizon)?
+            .into_iter()
+            .enumerate()
+        {
             if p > out.peak {
                 out = Travel { peak: p, axis, at };
             }
