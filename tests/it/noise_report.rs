@@ -13,10 +13,12 @@ use common::design::{designed, reference};
 
 use glimit::analysis::control::Controller;
 use glimit::analysis::freq::{refined_grid, resonances};
-use glimit::analysis::noise::{BAND_RANGE, NoiseModel, Requirement, residual};
+use glimit::analysis::noise::{BAND_RANGE, NoiseModel, Requirement, Source, residual};
+use glimit::analysis::report::{Options, Parts, Report};
 use glimit::analysis::robust::travel::MICRO_G;
 use glimit::analysis::robust::{Ranges, UncertaintySet};
 use glimit::analysis::sampled::{Sampling, compare, slowest_robust_rate};
+use glimit::spec::Spec;
 use glimit::{Config, Matrices};
 use nalgebra::DMatrix;
 
@@ -135,17 +137,30 @@ fn default_set(config: &Config) -> UncertaintySet {
     )
 }
 
+/// The report (library, typed) of the reference spec with `tail` appended: every part, the
+/// residual and the sampled loop with the rate search among them.
+fn typed_report(tail: &str) -> Report {
+    let spec = Spec::parse("test.toml", &(spec_text() + tail)).unwrap();
+    let reference = glimit::Reference::new(spec.resolve_with(&[]).unwrap()).unwrap();
+    Report::run(
+        &spec,
+        &reference,
+        Parts::Report,
+        Options { draws: 50, seed: 1 },
+        &mut |_| {},
+    )
+    .unwrap()
+}
+
 #[test]
 #[ignore = "slow tier (full reports with the rate search): cargo test --workspace -- --ignored"]
 fn the_verdicts_and_their_numbers_match_independent_computations() {
     // Two reports at once: the defaults, and a 100x noisier accelerometer on a controller
     // sampled at 5 Hz.
+    let loud_tail = control("sample_hz = 5\n") + "\n[noise]\naccelerometer_asd = 1.96133e-3\n";
     let (quiet, loud) = std::thread::scope(|s| {
-        let q = s.spawn(|| report("quiet", &control("")));
-        let l = report(
-            "loud",
-            &(control("sample_hz = 5\n") + "\n[noise]\naccelerometer_asd = 1.96133e-3\n"),
-        );
+        let q = s.spawn(|| typed_report(&control("")));
+        let l = typed_report(&loud_tail);
         (q.join().unwrap(), l)
     });
     let (config, m, k) = reference();
@@ -164,79 +179,60 @@ fn the_verdicts_and_their_numbers_match_independent_computations() {
         ..NoiseModel::default()
     };
     let loud_v = margin(&loud_noise);
-    let q = line(&quiet, "residual acceleration: ");
-    let l = line(&loud, "residual acceleration: ");
-    println!("{q}\n{l}");
-    assert!(
-        q.starts_with("residual acceleration: MEETS the ISS requirement"),
-        "{q}"
-    );
-    assert!(
-        l.starts_with("residual acceleration: EXCEEDS the ISS requirement"),
-        "{l}"
-    );
-    let (qm, lm) = (number_after(q, "margin "), number_after(l, "margin "));
-    assert!(
-        (qm - quiet_v.margin_db).abs() <= 0.05 + 1e-9,
-        "{qm} vs {quiet_v:?}"
-    );
-    assert!(
-        (lm - loud_v.margin_db).abs() <= 0.05 + 1e-9,
-        "{lm} vs {loud_v:?}"
-    );
-    assert!(quiet_v.meets && qm > 0.0 && !loud_v.meets && lm < 0.0);
+    let verdict_of = |r: &Report| {
+        let part = r.residual.as_ref().unwrap();
+        (
+            part.noise.clone(),
+            part.result.as_ref().unwrap().verdict().unwrap(),
+        )
+    };
+    let (qn, q) = verdict_of(&quiet);
+    let (ln, l) = verdict_of(&loud);
+    // The noise figures the report used: the assumed defaults, and the override.
+    assert_eq!(qn, NoiseModel::default());
+    assert_eq!(ln, loud_noise);
+    assert_eq!(q, quiet_v);
+    assert_eq!(l, loud_v);
+    // Both sides of the verdict.
+    assert!(q.meets && q.margin_db > 0.0, "{q:?}");
+    assert!(!l.meets && l.margin_db < 0.0, "{l:?}");
     // Independently of the library's verdict: the worst band is all accelerometer noise, so
     // 100 times its ASD costs 40 dB of margin (to the other sources' share and rounding).
-    assert!(((qm - lm) - 40.0).abs() < 0.15, "{qm} - {lm}");
-    let site = &config_sites(&config)[loud_v.site];
     assert!(
-        l.contains(&format!("{site} {}:", ["x", "y", "z"][loud_v.axis])),
-        "{l}"
+        ((q.margin_db - l.margin_db) - 40.0).abs() < 0.15,
+        "{q:?} {l:?}"
     );
-    let rms = number_after(l, &format!("{site} {}: ", ["x", "y", "z"][loud_v.axis]));
-    assert!(
-        (rms / (loud_v.rms / MICRO_G) - 1.0).abs() < 0.005,
-        "{rms} vs {loud_v:?}"
-    );
-    assert!(
-        l.contains("largest contributor there: accelerometer noise"),
-        "{l}"
-    );
-    // The assumptions are stated: defaults marked, the override not.
-    let assumed = line(&quiet, "residual acceleration, noise figures");
-    assert!(assumed.contains("accelerometer noise 2.000 micro-g/sqrt(Hz) with a 1/f corner at 0.1 Hz (assumed default)"), "{assumed}");
-    let overridden = line(&loud, "residual acceleration, noise figures");
-    assert!(
-        overridden
-            .contains("accelerometer noise 200.000 micro-g/sqrt(Hz) with a 1/f corner at 0.1 Hz;"),
-        "{overridden}"
-    );
+    assert_eq!(l.dominant, Source::Accelerometer);
+    assert!(l.dominant_share > 0.99, "{l:?}");
+    assert!((l.rms / l.limit - 10f64.powf(-l.margin_db / 20.0)).abs() < 1e-12);
 
     // The sampled loop: stable at 2 kHz and unstable at 5 Hz, by the hand-built loop.
-    let qs = line(&quiet, "sampled loop: ");
-    let ls = line(&loud, "sampled loop: ");
-    println!("{qs}\n{ls}");
-    assert!(qs.starts_with("sampled loop: 2000 Hz, 1 sample of delay, actuator lag 1000 Hz, Tustin prewarped at 8 Hz: STABLE (largest |z| "), "{qs}");
-    // At 5 Hz the prewarping frequency is capped at a quarter of the rate.
-    assert!(ls.starts_with("sampled loop: 5 Hz, 1 sample of delay, actuator lag 1000 Hz, Tustin prewarped at 1.25 Hz: UNSTABLE (largest |z| "), "{ls}");
+    let stability = |r: &Report| {
+        let s = r.sampled.as_ref().unwrap();
+        (s.sampling, s.stability.clone().unwrap())
+    };
+    let (qs, qst) = stability(&quiet);
+    let (ls, lst) = stability(&loud);
+    assert_eq!((qs.sample_hz, qs.delay_samples), (2000.0, 1));
+    assert_eq!((ls.sample_hz, ls.delay_samples), (5.0, 1));
+    assert_eq!(
+        (qs.actuator_hz, ls.actuator_hz),
+        (Some(1000.0), Some(1000.0))
+    );
+    assert_eq!(qs.prewarp_hz, Some(g.acceleration_hz));
     let fast = hand_built_modulus(&m, &k, 2000.0, 1000.0, g.acceleration_hz);
+    // At 5 Hz the prewarping frequency is capped at a quarter of the rate.
     let slow = hand_built_modulus(&m, &k, 5.0, 1000.0, 1.25);
     println!("by hand: largest |z| {fast:.10} at 2 kHz, {slow:.6} at 5 Hz");
     assert!(fast < 1.0 && slow > 1.0, "{fast} {slow}");
-    let printed_fast = number_after(qs, "largest |z| ");
-    let printed_slow = number_after(ls, "largest |z| ");
+    assert!(qst.stable() && !lst.stable());
+    assert!((qst.max_modulus - fast).abs() < 1e-8, "{qst:?} vs {fast}");
     assert!(
-        (printed_fast - fast).abs() < 1e-8,
-        "{printed_fast} vs {fast}"
+        (lst.max_modulus / slow - 1.0).abs() < 1e-6,
+        "{lst:?} vs {slow}"
     );
-    assert!(
-        (printed_slow / slow - 1.0).abs() < 1e-6,
-        "{printed_slow} vs {slow}"
-    );
-    // No comparison for an unstable loop, and no file.
-    assert!(!ls.contains("within"), "{ls}");
-    assert!(!scratch("out-loud").join("sampled.csv").exists());
-    assert!(scratch("out-quiet").join("sampled.csv").exists());
+    // No comparison for an unstable loop (so no sampled.csv).
+    assert!(loud.sampled.as_ref().unwrap().comparison.is_none());
 
     // The numbers of the stable loop, against the library.
     let sampling = Sampling::for_gains(&g);
@@ -245,26 +241,16 @@ fn the_verdicts_and_their_numbers_match_independent_computations() {
             .unwrap();
     let grid = refined_grid(1e-3, 0.999 * sampling.nyquist_hz(), 20, &resonances(&eig));
     let c = compare(&config, &m, &k, &sampling, &grid).unwrap();
-    let within = number_after(qs, "within ");
-    assert!(
-        (within - c.worst_below_tenth.0).abs() <= 0.005 + 1e-9,
-        "{within} vs {:?}",
-        c.worst_below_tenth
-    );
+    let qc = quiet.sampled.as_ref().unwrap().comparison.clone();
+    assert_eq!(qc.unwrap().unwrap().worst_below_tenth, c.worst_below_tenth);
     let set = default_set(&config);
     let r = slowest_robust_rate(&config, &set, &k, &sampling, [1.0, 20_000.0]).unwrap();
-    for s in [qs, ls] {
-        let rate = number_after(s, "slowest robust rate ");
-        assert!((rate / r.stable_hz - 1.0).abs() < 0.006, "{rate} vs {r:?}");
-        let unstable = number_after(s, "unstable at ");
-        assert!(
-            (unstable / r.unstable_hz.unwrap() - 1.0).abs() < 0.006,
-            "{s}"
-        );
-        assert!(s.contains(&format!(
-            "over the nominal plant and {} vertices",
-            r.plants - 1
-        )));
+    for report in [&quiet, &loud] {
+        let found = report.sampled.as_ref().unwrap().rate.clone();
+        let found = found.unwrap().unwrap();
+        assert_eq!(found.stable_hz, r.stable_hz);
+        assert_eq!(found.unstable_hz, r.unstable_hz);
+        assert_eq!(found.plants, 2049);
     }
     // The search's answer is a rate at which the hand-built nominal loop is stable, and the
     // 5 Hz of the loud spec is far below it.
@@ -278,9 +264,39 @@ fn the_verdicts_and_their_numbers_match_independent_computations() {
         ) < 1.0
     );
     assert!(r.unstable_hz.unwrap() > 5.0);
-    for name in ["out-quiet", "out-loud"] {
-        std::fs::remove_dir_all(scratch(name)).ok();
-    }
+
+    // The binary renders the failing side from these figures: EXCEEDS with the worst site,
+    // axis and contributor, UNSTABLE with the capped prewarping, the override unmarked.
+    let out = report("loud", &loud_tail);
+    let rl = line(&out, "residual acceleration: ");
+    assert!(
+        rl.starts_with("residual acceleration: EXCEEDS the ISS requirement"),
+        "{rl}"
+    );
+    assert!(
+        (number_after(rl, "margin ") - l.margin_db).abs() <= 0.05 + 1e-9,
+        "{rl}"
+    );
+    let site = &config_sites(&config)[l.site];
+    let rms = number_after(rl, &format!("{site} {}: ", ["x", "y", "z"][l.axis]));
+    assert!((rms / (l.rms / MICRO_G) - 1.0).abs() < 0.005, "{rl}");
+    assert!(
+        rl.contains("largest contributor there: accelerometer noise"),
+        "{rl}"
+    );
+    let noise = line(&out, "residual acceleration, noise figures");
+    assert!(
+        noise.contains("accelerometer noise 200.000 micro-g/sqrt(Hz) with a 1/f corner at 0.1 Hz;"),
+        "{noise}"
+    );
+    let sl = line(&out, "sampled loop: ");
+    assert!(sl.starts_with("sampled loop: 5 Hz, 1 sample of delay, actuator lag 1000 Hz, Tustin prewarped at 1.25 Hz: UNSTABLE (largest |z| "), "{sl}");
+    assert!((number_after(sl, "largest |z| ") / lst.max_modulus - 1.0).abs() < 1e-6);
+    assert!(!sl.contains("within"), "{sl}");
+    assert!(!scratch("out-loud").join("sampled.csv").exists());
+    let rate = number_after(sl, "slowest robust rate ");
+    assert!((rate / r.stable_hz - 1.0).abs() < 0.006, "{rate} vs {r:?}");
+    std::fs::remove_dir_all(scratch("out-loud")).ok();
 }
 
 /// The names of the sites, as the report prints them.

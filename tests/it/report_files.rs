@@ -313,4 +313,13 @@ fn residual_and_sampled_csvs_have_units_and_are_listed_as_written() {
         summary.contains("\nsampled loop: 2000 Hz, 1 sample of delay"),
         "{summary}"
     );
+    assert!(
+        summary.contains("Tustin prewarped at 8 Hz: STABLE (largest |z| "),
+        "{summary}"
+    );
+    // The assumed noise figures are marked as such (the override's are not: noise_report).
+    assert!(
+        summary.contains("accelerometer noise 2.000 micro-g/sqrt(Hz) with a 1/f corner at 0.1 Hz (assumed default)"),
+        "{summary}"
+    );
 }

@@ -6,6 +6,15 @@ use crate::common;
 use std::path::PathBuf;
 
 use common::cli::{glimit, run};
+use glimit::analysis::control::ClosedLoop;
+use glimit::analysis::eigen::{eigenvalues, spectral_abscissa};
+use glimit::analysis::freq::{goal, response};
+use glimit::analysis::report::{Judgement, Options, Parts, Report, RobustStability};
+use glimit::analysis::robust::Verdict;
+use glimit::analysis::robust::assess::GOAL_BAND;
+use glimit::spec::{GainSource, Spec};
+use glimit::{Config, Reference};
+use nalgebra::{Complex, DMatrix};
 
 /// The reference spec with `extra` appended, written to a temporary file.
 fn spec_with(name: &str, extra: &str) -> PathBuf {
@@ -19,71 +28,140 @@ fn spec_with(name: &str, extra: &str) -> PathBuf {
     path
 }
 
-#[test]
-#[ignore = "slow tier (the design search over the set through the binary): cargo test --workspace -- --ignored"]
-fn the_reference_spec_is_robust_with_the_default_design() {
-    let out = run(&["robust", "specs/glimit.toml", "--draws", "1000"]);
-    for line in [
-        "controller (designed by glimit, robust over the set):",
-        "uncertainty set (11 parameters): umbilical stiffness x0.70-1.30",
-        "vertices: 2048 of 2048 stable",
-        "Monte Carlo (exact plants, 1000 draws, seed 1): 1000 stable (100.00 %)",
-        "robust stability: robust over the declared set",
-        "1 micro-g accelerometer bias",
-        "0.01 Hz: nominal",
-        "0.1 Hz: nominal",
-        "1 Hz: nominal",
-        "10 Hz: nominal",
-        "verdict: ",
-    ] {
-        assert!(out.contains(line), "lacks `{line}`:\n{out}");
-    }
-    // mu's peak is printed and below 1.
-    let mu_line = out.lines().find(|l| l.starts_with("mu (")).unwrap();
-    let peak: f64 = mu_line
-        .split("peak upper bound ")
-        .nth(1)
-        .and_then(|s| s.split(',').next())
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert!(peak > 0.0 && peak < 1.0, "{mu_line}");
-    // No "meets" beside a number that misses: every row's verdict agrees with its numbers.
-    for line in out.lines().filter(|l| l.contains(" Hz: nominal")) {
-        let goal: f64 = line
-            .split("goal ")
-            .nth(1)
-            .and_then(|s| s.split(',').next())
-            .unwrap()
-            .trim()
-            .parse()
-            .unwrap();
-        for (label, verdict_at) in [("nominal ", 0), ("), envelope ", 1)] {
-            let value: f64 = line
-                .split(label)
-                .nth(1)
-                .unwrap()
-                .split_whitespace()
-                .next()
-                .unwrap()
-                .parse()
-                .unwrap();
-            let verdict = line.split('(').nth(1 + verdict_at).unwrap();
-            assert_eq!(
-                verdict.starts_with("meets"),
-                value <= goal,
-                "{label}{value} vs goal {goal}: {line}"
-            );
-        }
+/// The robustness part of the report of `text` (the library's typed result), with the
+/// configuration it resolves to.
+fn robust_report(text: &str, draws: usize) -> (Report, Config) {
+    let spec = Spec::parse("test.toml", text).unwrap();
+    let config = spec.resolve_with(&[]).unwrap();
+    let reference = Reference::new(config.clone()).unwrap();
+    let report = Report::run(
+        &spec,
+        &reference,
+        Parts::Robust,
+        Options { draws, seed: 1 },
+        &mut |_| {},
+    )
+    .unwrap();
+    (report, config)
+}
+
+/// Whether the nominal closed loop's worst site meets the goal at every frequency of the
+/// goal band on the assessment's grid, by the dense solve (`freq::response`) and a site map
+/// built here from the skew matrix (not the Hessenberg path and the site map the
+/// assessment's curves use).
+fn nominal_meets_independently(report: &Report) -> bool {
+    let a = &report.robustness.as_ref().unwrap().assessment;
+    let cl = ClosedLoop::new(&report.matrices, &a.controller);
+    a.grid
+        .iter()
+        .filter(|f| (GOAL_BAND[0]..=GOAL_BAND[1]).contains(*f))
+        .all(|&f| {
+            let g = response(&cl, f).unwrap();
+            a.sites.iter().all(|site| {
+                let r = glimit::skew::skew(&site.r);
+                let map = DMatrix::from_fn(3, 6, |i, j| match j {
+                    0..=2 => Complex::new(if i == j { 1.0 } else { 0.0 }, 0.0),
+                    _ => Complex::new(-r[(i, j - 3)], 0.0),
+                });
+                let t = (map * g.columns(0, 3)).singular_values().max();
+                20.0 * t.log10() <= 20.0 * goal(f).log10()
+            })
+        })
+}
+
+/// The summary's verdict line for `verdict`, as the binary must render it.
+fn verdict_words(verdict: &Verdict) -> &'static str {
+    match verdict {
+        Verdict::MeetsRobustly { .. } => "verdict: meets the goal robustly",
+        Verdict::MeetsNominally { .. } => "verdict: meets the goal nominally, not robustly",
+        Verdict::Misses { .. } => "verdict: misses the goal",
     }
 }
 
 #[test]
-fn full_stiffness_cancellation_is_reported_not_robust_with_its_direction() {
-    let path = spec_with(
-        "cancel",
-        "\n[control]\nposition_hz = 0.008\nacceleration_hz = 1.0\nleak_hz = 0.0001\ncancellation = 1.0\n",
+#[ignore = "slow tier (the design search over the set, in the library and through the binary): cargo test --workspace -- --ignored"]
+fn the_reference_spec_is_robust_with_the_default_design() {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml"),
+    )
+    .unwrap();
+    let (report, _) = robust_report(&text, 1000);
+    assert_eq!(report.controller.source, Some(GainSource::Designed));
+    let r = report.robustness.as_ref().unwrap();
+    let a = &r.assessment;
+    assert_eq!(a.set.len(), 11);
+    let v = a.vertices.as_ref().unwrap();
+    assert_eq!((v.count, v.stable), (2048, 2048));
+    assert_eq!((a.monte_carlo.count, a.monte_carlo.stable), (1000, 1000));
+    assert_eq!(r.robust, RobustStability::Robust);
+    let mu = a.mu.as_ref().unwrap();
+    assert!(
+        mu.peak_upper > 0.0 && mu.peak_upper < 1.0,
+        "{}",
+        mu.peak_upper
     );
+    // The travel verdicts follow their numbers (both fields, against the limit).
+    let t = r.travel.as_ref().unwrap();
+    assert_eq!(t.bias_within, t.bias <= t.limit);
+    assert_eq!(t.base_within, t.base <= t.limit);
+    // Each decade's judgements agree with their values, recomputed here in dB (not through
+    // Judgement::of): no "meets" beside a number that misses.
+    assert_eq!(r.decades.len(), 4);
+    for row in &r.decades {
+        for (value, judgement) in [
+            (row.nominal, row.nominal_judgement),
+            (row.envelope, row.envelope_judgement),
+        ] {
+            let v = value.unwrap();
+            let meets = v.is_finite() && 20.0 * v.log10() <= 20.0 * goal(row.hz).log10();
+            assert_eq!(judgement == Judgement::Meets, meets, "{row:?}");
+        }
+    }
+    // The verdict on the goal: robust stability holds, so it turns on the curves; the
+    // nominal side by the independent dense solve.
+    let meets = nominal_meets_independently(&report);
+    match r.verdict {
+        Verdict::Misses { .. } => assert!(!meets),
+        Verdict::MeetsNominally { .. } | Verdict::MeetsRobustly { .. } => assert!(meets),
+    }
+    // The binary renders that verdict and that mu (not another one).
+    let out = run(&["robust", "specs/glimit.toml", "--draws", "1000"]);
+    assert!(out.contains(verdict_words(&r.verdict)), "{out}");
+    assert!(
+        out.contains(&format!("peak upper bound {:.4}", mu.peak_upper)),
+        "{out}"
+    );
+}
+
+#[test]
+fn full_stiffness_cancellation_is_reported_not_robust_with_its_direction() {
+    let control = "\n[control]\nposition_hz = 0.008\nacceleration_hz = 1.0\nleak_hz = 0.0001\ncancellation = 1.0\n";
+    let path = spec_with("cancel", control);
+    let (report, config) = robust_report(&std::fs::read_to_string(&path).unwrap(), 500);
+    assert_eq!(report.controller.source, Some(GainSource::Spec));
+    let r = report.robustness.as_ref().unwrap();
+    let a = &r.assessment;
+    // Not robust, at a point of the set whose exact plant, rebuilt here, is unstable.
+    let RobustStability::NotRobust {
+        at: Some((point, abscissa)),
+    } = &r.robust
+    else {
+        panic!("{:?}", r.robust);
+    };
+    assert!(*abscissa > 0.0);
+    assert!(a.set.describe(point).contains("umbilical 1 stiffness x0.7"));
+    let plant = a.set.plant(&config, point).unwrap();
+    let eig = eigenvalues(&ClosedLoop::new(&plant, &a.controller).a).unwrap();
+    assert!(spectral_abscissa(&eig) > 0.0);
+    // So the verdict is never "robustly": it is "nominally" exactly when the nominal loop
+    // meets the goal by the independent dense solve, else "misses".
+    let meets = nominal_meets_independently(&report);
+    match r.verdict {
+        Verdict::MeetsNominally { by_db, .. } => assert!(meets && by_db.is_infinite()),
+        Verdict::Misses { .. } => assert!(!meets),
+        Verdict::MeetsRobustly { .. } => panic!("robustly, on an unstable set"),
+    }
+    // The binary renders that verdict and the destabilising point.
     let out = run(&["robust", path.to_str().unwrap(), "--draws", "500"]);
     assert!(out.contains("controller (from [control]):"), "{out}");
     let line = out
@@ -95,12 +173,7 @@ fn full_stiffness_cancellation_is_reported_not_robust_with_its_direction() {
             && line.contains("umbilical 1 stiffness x0.7"),
         "{line}"
     );
-    assert!(!out.contains("meets the goal robustly"), "{out}");
-    assert!(
-        out.contains("verdict: meets the goal nominally, not robustly")
-            || out.contains("verdict: misses the goal"),
-        "{out}"
-    );
+    assert!(out.contains(verdict_words(&r.verdict)), "{out}");
     std::fs::remove_file(path).ok();
 }
 
