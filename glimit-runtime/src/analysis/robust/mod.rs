@@ -64,7 +64,12 @@ impl MuCurve {
         let mut out = Vec::with_capacity(blocks.len());
         let mut k = 0;
         for r in blocks {
-            let mean: f64 = (k..k + r).map(|i| self.delta[(i, i)].re).sum::<f64>() / *r as f64;
+            // A block of size 0 (a parameter with no effect) has no direction.
+            let mean = if *r == 0 {
+                0.0
+            } else {
+                (k..k + r).map(|i| self.delta[(i, i)].re).sum::<f64>() / *r as f64
+            };
             out.push(mean);
             k += r;
         }

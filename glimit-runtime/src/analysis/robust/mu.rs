@@ -158,10 +158,8 @@ pub enum MuError {
     /// The matrix or the warm start has non-finite entries (or the computation produced one).
     #[error("the matrix or the warm start has non-finite entries")]
     NonFinite,
-    /// The matrix is not square, a block is empty, or the blocks do not add up to its size.
-    #[error(
-        "the matrix is {rows}x{cols}, but the {blocks} blocks add up to {block_sum} (or one is empty)"
-    )]
+    /// The matrix is not square, or the blocks do not add up to its size.
+    #[error("the matrix is {rows}x{cols}, but the {blocks} blocks add up to {block_sum}")]
     Shape {
         /// The rows of the matrix.
         rows: usize,
@@ -205,7 +203,7 @@ pub fn upper_bound(
     blocks: &[usize],
     warm: Option<&[f64]>,
 ) -> Result<(f64, Vec<f64>), MuError> {
-    let structure = Structure::new(m, blocks)?;
+    let structure = Structure::new(m, &nonempty(blocks))?;
     let warm = warm.map(|w| warm_log_scaling(w, &structure)).transpose()?;
     optimal_scaling(m, &structure, warm)
 }
@@ -224,7 +222,7 @@ pub fn upper_bound(
 /// As [`upper_bound`] (without the warm start), and [`MuError::NoConvergence`] if a Schur
 /// decomposition hits its cap.
 pub fn lower_bound(m: &CMatrix, blocks: &[usize]) -> Result<(f64, CMatrix), MuError> {
-    let structure = Structure::new(m, blocks)?;
+    let structure = Structure::new(m, &nonempty(blocks))?;
     if m.is_empty() {
         return Ok((0.0, CMatrix::zeros(0, 0)));
     }
@@ -240,7 +238,7 @@ pub fn lower_bound(m: &CMatrix, blocks: &[usize]) -> Result<(f64, CMatrix), MuEr
 ///
 /// As [`upper_bound`] and [`lower_bound`].
 pub fn bounds(m: &CMatrix, blocks: &[usize], warm: Option<&[f64]>) -> Result<MuBounds, MuError> {
-    let structure = Structure::new(m, blocks)?;
+    let structure = Structure::new(m, &nonempty(blocks))?;
     let warm = warm.map(|w| warm_log_scaling(w, &structure)).transpose()?;
     let (upper, scaling) = optimal_scaling(m, &structure, warm)?;
     let (lower, delta) = if m.is_empty() {
@@ -257,6 +255,13 @@ pub fn bounds(m: &CMatrix, blocks: &[usize], warm: Option<&[f64]>) -> Result<MuB
     })
 }
 
+/// The blocks of nonzero size: a parameter with no effect on the loop (an umbilical of zero
+/// stiffness has a stiffness block of rank 0) occupies no row of `M` and is left out of the
+/// scaling (one entry per remaining block, as the warm start must be).
+fn nonempty(blocks: &[usize]) -> Vec<usize> {
+    blocks.iter().copied().filter(|b| *b > 0).collect()
+}
+
 /// Where the blocks sit along the diagonal.
 #[derive(Clone, Debug)]
 struct Structure {
@@ -270,7 +275,7 @@ impl Structure {
     /// The structure of `blocks` for `m`, which must be square, finite and of their total size.
     fn new(m: &CMatrix, blocks: &[usize]) -> Result<Self, MuError> {
         let block_sum = blocks.iter().fold(0usize, |s, &b| s.saturating_add(b));
-        if !m.is_square() || block_sum != m.nrows() || blocks.contains(&0) {
+        if !m.is_square() || block_sum != m.nrows() {
             return Err(MuError::Shape {
                 rows: m.nrows(),
                 cols: m.ncols(),
@@ -1168,8 +1173,17 @@ mod tests {
             block_sum: 4,
         };
         assert_eq!(bounds(&m, &[2, 2], None), Err(shape));
+        // A block of size 0 (a parameter with no effect) is left out, not an error.
+        let mut a = CMatrix::identity(3, 3);
+        a[(0, 2)] = C64::new(0.3, -0.2);
+        a[(1, 0)] = C64::new(-0.5, 0.1);
+        assert_eq!(bounds(&a, &[0, 1, 2, 0], None), bounds(&a, &[1, 2], None));
+        assert_eq!(
+            upper_bound(&a, &[1, 0, 2], None),
+            upper_bound(&a, &[1, 2], None)
+        );
         assert!(matches!(
-            bounds(&m, &[3, 0], None),
+            bounds(&m, &[2, 0], None),
             Err(MuError::Shape { .. })
         ));
         assert!(matches!(
