@@ -230,6 +230,153 @@ fn run_checked(args: &[String]) -> (Output, Duration) {
     (out, elapsed)
 }
 
+/// What a corpus spec is expected to do.
+#[derive(Clone, Copy, Debug)]
+enum Expected {
+    /// Every command exits 0; `report`, `freq` and `robust` reach this verdict (the start of
+    /// the summary's `verdict: ` line after those words).
+    Verdict(&'static str),
+    /// `model` exits 0 and every analysis command exits 2 with this in its error; with
+    /// `design`, the error is the controller design's, so `simulate --case 1` (loops open, no
+    /// design) exits 0.
+    Error {
+        /// A fragment of the error line.
+        error: &'static str,
+        /// Whether the design is what fails.
+        design: bool,
+    },
+}
+
+/// The expected outcome of each corpus spec (as [`corpus`] names them).
+fn expected(stem: &str) -> Expected {
+    const UNSTABLE: &str = "misses the goal (the nominal closed loop is unstable";
+    const MISSES: &str = "misses the goal (the nominal closed loop misses by";
+    match stem {
+        "acceleration_hz-1e-6"
+        | "cancellation-1e3"
+        | "leak_hz-1e3"
+        | "position_hz-1e3"
+        | "unstable-loop" => Expected::Verdict(UNSTABLE),
+        "acceleration-100hz" | "cancellation-0" | "damping-only" | "leak_hz-1e-6"
+        | "no-umbilicals" | "position_hz-1e-6" | "zero-umbilical" => Expected::Verdict(MISSES),
+        "acceleration_hz-1e3" => Expected::Verdict("meets the goal robustly"),
+        "near-colocated" => Expected::Error {
+            error: "module[1].azimuth_deg: the position sensors cannot see the platform's rotation about x (theta_x)",
+            design: false,
+        },
+        "negative-stiffness" => Expected::Error {
+            error: "no controller of the search grid is robustly stable over the declared set",
+            design: true,
+        },
+        "one-module" => Expected::Error {
+            error: "1 module gives 2 actuator inputs, fewer than the 6 DOF",
+            design: false,
+        },
+        "two-modules" => Expected::Error {
+            error: "2 modules give 4 actuator inputs, fewer than the 6 DOF",
+            design: false,
+        },
+        _ => panic!("corpus spec {stem} has no expected outcome"),
+    }
+}
+
+/// Checks one run of the corpus (`args`: the command, the spec, its options) against
+/// [`expected`]: the exit code, and the verdict or the error it names.
+fn outcome_as_expected(args: &[String], out: &Output) -> Result<(), String> {
+    let stem = Path::new(&args[1]).file_stem().unwrap().to_string_lossy();
+    let command = args[0].as_str();
+    let case_1 = command == "simulate" && args.iter().any(|a| a == "1");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let code = out.status.code();
+    let wrong = |what: &str| {
+        Err(format!(
+            "`glimit {}`: expected {what}, got exit {code:?}:\n{stdout}\n{stderr}",
+            args.join(" ")
+        ))
+    };
+    match (expected(&stem), command) {
+        (_, "model") | (Expected::Error { design: true, .. }, "simulate")
+            if case_1 || command == "model" =>
+        {
+            if code != Some(0) {
+                return wrong("exit 0");
+            }
+        }
+        (Expected::Error { error, .. }, _) => {
+            let line = stderr.lines().find(|l| l.starts_with("error: "));
+            if code != Some(2) || !line.is_some_and(|l| l.contains(error)) {
+                return wrong(&format!("exit 2 with `{error}`"));
+            }
+        }
+        (Expected::Verdict(verdict), "report" | "freq" | "robust") => {
+            let line = stdout.lines().find(|l| l.starts_with("verdict: "));
+            if code != Some(0) || !line.is_some_and(|l| l["verdict: ".len()..].starts_with(verdict))
+            {
+                return wrong(&format!("exit 0 with `verdict: {verdict}`"));
+            }
+        }
+        (Expected::Verdict(_), _) => {
+            if code != Some(0) || !stdout.contains(": linear vs nonlinear") {
+                return wrong("exit 0 with the case's line");
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn every_corpus_spec_has_an_expected_outcome_and_each_kind_occurs() {
+    let outcomes: Vec<Expected> = corpus().iter().map(|(stem, _)| expected(stem)).collect();
+    assert!(
+        outcomes
+            .iter()
+            .any(|e| matches!(e, Expected::Verdict(v) if v.starts_with("meets")))
+    );
+    assert!(
+        outcomes
+            .iter()
+            .any(|e| matches!(e, Expected::Verdict(v) if v.starts_with("misses")))
+    );
+    assert!(
+        outcomes
+            .iter()
+            .any(|e| matches!(e, Expected::Error { design: true, .. }))
+    );
+    assert!(
+        outcomes
+            .iter()
+            .any(|e| matches!(e, Expected::Error { design: false, .. }))
+    );
+}
+
+#[test]
+fn the_corpus_check_fails_a_clean_error_where_a_verdict_is_expected_and_the_reverse() {
+    use std::os::unix::process::ExitStatusExt;
+    let output = |code: i32, stdout: &str, stderr: &str| Output {
+        status: std::process::ExitStatus::from_raw(code << 8),
+        stdout: stdout.as_bytes().to_vec(),
+        stderr: stderr.as_bytes().to_vec(),
+    };
+    let args = |command: &str, stem: &str| vec![command.to_string(), format!("/tmp/{stem}.toml")];
+    let verdict = "verdict: misses the goal (the nominal closed loop is unstable: ...)\n";
+    let run = args("robust", "unstable-loop");
+    assert!(outcome_as_expected(&run, &output(0, verdict, "")).is_ok());
+    assert!(outcome_as_expected(&run, &output(2, "", "error: x: no such file")).is_err());
+    let other = "verdict: misses the goal (the nominal closed loop misses by 1.0 dB ...)\n";
+    assert!(outcome_as_expected(&run, &output(0, other, "")).is_err());
+    let error = "error: one-module.toml: 1 module gives 2 actuator inputs, fewer than the 6 DOF\n";
+    let run = args("report", "one-module");
+    assert!(outcome_as_expected(&run, &output(2, "", error)).is_ok());
+    assert!(outcome_as_expected(&run, &output(0, verdict, "")).is_err());
+    assert!(outcome_as_expected(&args("model", "one-module"), &output(0, "", "")).is_ok());
+    // The design's error leaves case 1 (no design) running.
+    let mut case_1 = args("simulate", "negative-stiffness");
+    case_1.extend(["--case".to_string(), "1".to_string()]);
+    assert!(outcome_as_expected(&case_1, &output(0, "case 1: linear vs nonlinear", "")).is_ok());
+    assert!(outcome_as_expected(&case_1, &output(2, "", error)).is_err());
+}
+
 /// Every command on every spec of the corpus, two at a time.
 #[test]
 #[ignore = "slow tier (the extreme corpus through every command, 119 runs of the binary): cargo test --workspace -- --ignored"]
@@ -294,6 +441,9 @@ fn every_command_finishes_on_extreme_specs_without_non_finite_results() {
                         Ok((out, elapsed)) => {
                             let stderr = String::from_utf8_lossy(&out.stderr);
                             let first = stderr.lines().next().unwrap_or("").to_string();
+                            if let Err(e) = outcome_as_expected(args, &out) {
+                                failures.lock().unwrap().push(e);
+                            }
                             times.lock().unwrap().push((
                                 elapsed,
                                 out.status.code(),

@@ -23,6 +23,7 @@ mod noise_report;
 mod numbers;
 mod report;
 mod report_files;
+mod report_snapshots;
 mod robust;
 mod robust_cli;
 mod sampled;
