@@ -10,22 +10,12 @@
 # GLIMIT names the binary to use (default: target/release/glimit, built here).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source .ci/common.sh
 
-GLIMIT=${GLIMIT:-target/release/glimit}
-if [ "$GLIMIT" = target/release/glimit ]; then
-    cargo build --release --quiet
-fi
 out=target/export-check/margins
-venv=target/export-check/python-venv
 mkdir -p "$out"
-if [ ! -x "$venv/bin/python" ]; then
-    python3 -m venv "$venv"
-fi
-"$venv/bin/pip" install --quiet numpy scipy control slycot
-
-cp specs/glimit.toml "$out/glimit_lead.toml"
-printf '\n[control]\nposition_hz = 0.008\nacceleration_hz = 1.0\nleak_hz = 0.0001\ncancellation = 1.0\n' \
-    >>"$out/glimit_lead.toml"
+python_venv numpy scipy control slycot
+hand_tuned_spec "$out/glimit_lead.toml"
 
 for spec in specs/*.toml "$out/glimit_lead.toml"; do
     name=$(basename "$spec" .toml)

@@ -12,22 +12,12 @@
 # GLIMIT names the binary to use (default: target/release/glimit, built here).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source .ci/common.sh
 
-GLIMIT=${GLIMIT:-target/release/glimit}
-if [ "$GLIMIT" = target/release/glimit ]; then
-    cargo build --release --quiet
-fi
 out=target/export-check/python
-venv=target/export-check/python-venv
 mkdir -p "$out"
-if [ ! -x "$venv/bin/python" ]; then
-    python3 -m venv "$venv"
-fi
-"$venv/bin/pip" install --quiet numpy scipy control
-
-cp specs/glimit.toml "$out/glimit_control.toml"
-printf '\n[control]\nposition_hz = 0.008\nacceleration_hz = 1.0\nleak_hz = 0.0001\ncancellation = 1.0\n' \
-    >>"$out/glimit_control.toml"
+python_venv numpy scipy control
+hand_tuned_spec "$out/glimit_control.toml"
 
 for spec in specs/glimit.toml "$out/glimit_control.toml"; do
     name=$(basename "$spec" .toml)
