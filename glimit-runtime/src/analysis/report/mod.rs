@@ -111,15 +111,12 @@ impl Parts {
                 s
             }
             Parts::Case(c) => alloc::vec![Stage::Design, Stage::Case(c)],
-            Parts::Freq => {
+            Parts::Freq | Parts::Robust => {
                 let mut s = alloc::vec![Stage::Design];
                 s.extend(AssessStage::ALL.map(Stage::Robustness));
-                s.push(Stage::Sampled);
-                s
-            }
-            Parts::Robust => {
-                let mut s = alloc::vec![Stage::Design];
-                s.extend(AssessStage::ALL.map(Stage::Robustness));
+                if self == Parts::Freq {
+                    s.push(Stage::Sampled);
+                }
                 s
             }
         }
@@ -268,8 +265,6 @@ impl Report {
                 &report.matrices,
                 &a.controller,
                 spec.sampling(&report.controller.gains),
-                report.controller.gains.acceleration_hz,
-                Search::No,
             );
             if parts == Parts::Report {
                 progress(Stage::RateSearch);

@@ -95,18 +95,9 @@ pub struct SampledLoop {
 }
 
 impl SampledLoop {
-    /// The sampled loop of `k` around `m` (Tustin prewarped at `prewarp_hz`, the
-    /// acceleration bandwidth, capped at a quarter of each rate), compared with the
-    /// continuous one; with [`Search::Over`], the slowest rate at which every plant of the
-    /// set stays stable.
-    pub fn new(
-        config: &Config,
-        m: &Matrices,
-        k: &Controller,
-        sampling: Sampling,
-        prewarp_hz: f64,
-        search: Search<'_>,
-    ) -> SampledLoop {
+    /// The sampled loop of `k` around `m` at `sampling`, compared with the continuous one
+    /// (no rate search yet: [`SampledLoop::search`]).
+    pub fn new(config: &Config, m: &Matrices, k: &Controller, sampling: Sampling) -> SampledLoop {
         let stability =
             DiscreteLoop::of_model(config, m, k, &sampling).and_then(|dl| dl.stability());
         let comparison = match &stability {
@@ -125,20 +116,20 @@ impl SampledLoop {
             }
             _ => None,
         };
-        let mut sampled = SampledLoop {
+        SampledLoop {
             sampling,
             stability,
             comparison,
             rate: None,
             skipped: None,
             range: [RATE_FLOOR_HZ, sampling.sample_hz.max(RATE_TOP_HZ)],
-        };
-        sampled.search(config, k, prewarp_hz, search);
-        sampled
+        }
     }
 
-    /// Runs the rate search `search` asks for (none for [`Search::No`]), over
-    /// [`SampledLoop::range`], replacing any earlier answer.
+    /// Runs the rate search `search` asks for (none for [`Search::No`]) over
+    /// [`SampledLoop::range`], replacing any earlier answer: with [`Search::Over`], the
+    /// slowest rate at which every plant of the set stays stable, Tustin prewarped at
+    /// `prewarp_hz` (the acceleration bandwidth) capped at a quarter of each rate.
     pub fn search(&mut self, config: &Config, k: &Controller, prewarp_hz: f64, search: Search<'_>) {
         // The search probes other rates: Tustin prewarped at the acceleration bandwidth
         // itself, capped at a quarter of each rate (not at the configured rate's cap).

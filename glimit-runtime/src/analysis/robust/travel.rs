@@ -96,11 +96,11 @@ fn peaks(
         .row_iter()
         .map(|r| SVector::<f64, N>::from_iterator(r.iter().copied()))
         .collect();
-    let mut x = alloc::vec![SVector::<f64, N>::zeros(); inputs.len()];
-    let mut out = alloc::vec![(0.0f64, 0.0f64); inputs.len()];
     if inputs.is_empty() {
         return Ok(Vec::new());
     }
+    let mut x = alloc::vec![SVector::<f64, N>::zeros(); inputs.len()];
+    let mut out = alloc::vec![(0.0f64, 0.0f64); inputs.len()];
     let mut t0 = 0.0;
     // Segments of STEPS steps, each ten times longer than the last: 0.2 s steps to 100 s,
     // then 2 s to 1000 s, and so on to the horizon (the displacement peaks after tens of
@@ -108,11 +108,14 @@ fn peaks(
     let mut h = 100.0 / STEPS as f64;
     while t0 < horizon {
         let (ad, psi) = hold(a, h).ok_or(TravelError::Discretization)?;
+        if !ad.iter().all(|v| v.is_finite()) {
+            return Err(TravelError::Discretization);
+        }
         let mut t_end = t0;
         for ((b, x), (best, when)) in inputs.iter().zip(&mut x).zip(&mut out) {
             // Bd = Psi b, exactly zoh's.
             let bd = psi * SMatrix::<f64, N, 1>::from_column_slice(b.as_slice());
-            if !(ad.iter().all(|v| v.is_finite()) && bd.iter().all(|v| v.is_finite())) {
+            if !bd.iter().all(|v| v.is_finite()) {
                 return Err(TravelError::Discretization);
             }
             let mut t = t0;
