@@ -32,7 +32,7 @@ use glimit::analysis::control::ClosedLoop;
 use glimit::analysis::eigen::{eigenvalues, spectral_abscissa};
 use glimit::analysis::freq::{Site, log_grid, site_map, sites};
 use glimit::analysis::robust::sweep::{monte_carlo, sweep};
-use glimit::analysis::robust::{Points, Ranges, UncertaintySet, design};
+use glimit::analysis::robust::{Constraints, Points, Ranges, UncertaintySet, design};
 use glimit::spec::Spec;
 use nalgebra::DMatrix;
 
@@ -138,7 +138,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     let ranges = Ranges::default();
 
     let start = Instant::now();
-    let design = design(&config, &ranges)?;
+    let design = design(&config, &ranges, &Constraints::new(&ranges))?;
     let design_s = start.elapsed().as_secs_f64();
     let g = design.gains;
     let controller = design.controller;

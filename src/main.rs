@@ -56,6 +56,19 @@ enum Command {
     /// by glimit unless [control] gives it), mu, the vertices, a Monte Carlo on the exact
     /// plants, the travel budget, and the verdict on the goal.
     Robust(RobustArgs),
+    /// Design the default controller under the declared constraints ([robustness], [design],
+    /// [control]'s sampling) and print what it reached, what holds it back, and its gains
+    /// as a [control] table.
+    Design(DesignArgs),
+}
+
+#[derive(Args)]
+struct DesignArgs {
+    /// The spec file.
+    spec: PathBuf,
+    /// Give a runtime parameter a value; repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
+    set: Vec<(String, f64)>,
 }
 
 #[derive(Args)]
@@ -211,6 +224,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => analyse(&args.report, Task::Case(args.case)),
         Command::Freq(args) => analyse(&args, Task::Freq),
         Command::Robust(args) => robust_command(&args),
+        Command::Design(args) => design_command(&args),
     };
     match result {
         Ok(text) => {
@@ -592,8 +606,22 @@ fn robust_command(args: &RobustArgs) -> Result<String, Vec<String>> {
     }
     let mut out = String::new();
     let _ = writeln!(out, "{} ({file})", spec.name);
-    let _ = writeln!(out, "{}", robust::controller_line(&report.controller));
+    let _ = writeln!(out, "{}", robust::controller_lines(&report.controller));
     out.push_str(&robust::summary(r));
+    Ok(out)
+}
+
+/// `glimit design`: the design and its [control] table.
+fn design_command(args: &DesignArgs) -> Result<String, Vec<String>> {
+    let (spec, reference) = load_for_control(&args.spec, &args.set)?;
+    let file = args.spec.display().to_string();
+    let d = Report::design(&spec, &reference).map_err(|e| vec![format!("{file}: {e}")])?;
+    let mut out = String::new();
+    let _ = writeln!(out, "{} ({file})", spec.name);
+    for line in robust::design_lines(&d) {
+        let _ = writeln!(out, "{line}");
+    }
+    out.push_str(&robust::control_table(&d.gains));
     Ok(out)
 }
 

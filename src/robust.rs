@@ -7,8 +7,9 @@ use std::fmt::Write as _;
 use glimit::analysis::control::Gains;
 use glimit::analysis::freq::db;
 use glimit::analysis::report::{Chosen, GoalMargin, Peak, RobustStability, Robustness};
+use glimit::analysis::robust::design::{Bound, Constraint};
 use glimit::analysis::robust::margins::PhaseCrossover;
-use glimit::analysis::robust::{Assessment, Points, Verdict};
+use glimit::analysis::robust::{Assessment, Design, Points, Verdict};
 use glimit::analysis::stability::Stability;
 use glimit::spec::GainSource;
 
@@ -34,6 +35,114 @@ pub fn controller_line(c: &Chosen) -> String {
             keys.join(", ")
         ),
     }
+}
+
+/// A design constraint with its value and limit: `travel 9.60 mm (limit 10.00 mm)`.
+pub fn bound_text(b: &Bound) -> String {
+    match b.constraint {
+        Constraint::Stability => format!(
+            "robust stability ({} unstable plant{})",
+            b.value,
+            if b.value == 1.0 { "" } else { "s" }
+        ),
+        Constraint::Mu => format!(
+            "mu {} {:.2}",
+            if b.violated() { "reaches" } else { "below" },
+            b.limit
+        ),
+        Constraint::Travel => format!(
+            "travel {:.2} mm (limit {:.2} mm)",
+            b.value * 1e3,
+            b.limit * 1e3
+        ),
+        Constraint::DelayMargin => format!(
+            "delay margin {:.2} ms, every actuator at once (at least {:.2} ms)",
+            b.value * 1e3,
+            b.limit * 1e3
+        ),
+        Constraint::Sampled => format!(
+            "sampled loop {} (largest modulus {:.7})",
+            if b.violated() { "UNSTABLE" } else { "stable" },
+            b.value
+        ),
+        Constraint::Unmodelled => format!(
+            "unmodelled dynamics small-gain bound {:.2} (below {:.0})",
+            b.value, b.limit
+        ),
+    }
+}
+
+/// The design's lines: what it reached, what holds it back, what it met.
+pub fn design_lines(d: &Design) -> Vec<String> {
+    let list = |bounds: Vec<&Bound>| {
+        if bounds.is_empty() {
+            String::from("none")
+        } else {
+            bounds
+                .into_iter()
+                .map(bound_text)
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    };
+    let mut out = vec![format!(
+        "design: smallest margin {:.2} dB to the goal over {} plants of the set (nominal {:.2} dB); {} evaluations in {} round{}{}",
+        d.margin_db,
+        d.checked,
+        d.nominal_margin_db,
+        d.evaluations,
+        d.rounds,
+        if d.rounds == 1 { "" } else { "s" },
+        if d.capped {
+            ", a local search stopped at its evaluation cap"
+        } else {
+            ""
+        }
+    )];
+    let shortfall: Vec<&Bound> = d.constraints.iter().filter(|b| b.violated()).collect();
+    if !shortfall.is_empty() {
+        out.push(format!("design misses: {}", list(shortfall)));
+    }
+    let binding: Vec<&Bound> = d
+        .constraints
+        .iter()
+        .filter(|b| b.binding() && !b.violated())
+        .collect();
+    out.push(format!("design held back by: {}", list(binding)));
+    let met: Vec<&Bound> = d
+        .constraints
+        .iter()
+        .filter(|b| !b.binding() && !b.violated())
+        .collect();
+    out.push(format!("design also meets: {}", list(met)));
+    if !d.active_bounds.is_empty() {
+        out.push(format!(
+            "design at the edge of its search box: {}",
+            d.active_bounds.join(", ")
+        ));
+    }
+    out
+}
+
+/// The gains as a `[control]` table to paste into a spec (every gain, so that the spec's
+/// analyses use them instead of designing again).
+pub fn control_table(g: &Gains) -> String {
+    format!(
+        "[control]\nposition_hz = {}\nacceleration_hz = {}\nleak_hz = {}\ncancellation = {}\n",
+        g.position_hz, g.acceleration_hz, g.leak_hz, g.cancellation
+    )
+}
+
+/// The controller line, then the design's lines when glimit designed it.
+pub fn controller_lines(c: &Chosen) -> String {
+    let mut out = controller_line(c);
+    if let Some(d) = &c.design {
+        for line in design_lines(d) {
+            out.push('\n');
+            out.push_str(&line);
+        }
+    }
+    out
 }
 
 /// The set, in one line.
@@ -80,6 +189,19 @@ pub fn verdict_line(v: &Verdict, worst: Option<&GoalMargin>) -> String {
         Verdict::Misses { hz, by_db } => format!(
             "verdict: misses the goal (the nominal closed loop misses by {by_db:.1} dB at {hz:.4} Hz{})",
             worst.map_or(String::new(), |m| format!(", {}", where_text(m)))
+        ),
+        Verdict::MissesConstraint {
+            constraint,
+            value,
+            limit,
+        } => format!(
+            "verdict: misses the goal (the design misses its {} constraint: {})",
+            constraint.name(),
+            bound_text(&Bound {
+                constraint,
+                value,
+                limit
+            })
         ),
     }
 }

@@ -34,7 +34,7 @@ pub fn stage_text(stage: Stage) -> String {
 pub fn summary(report: &Report, file: &str, dir: &str) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "{} ({file}) -> {dir}", report.name);
-    let _ = writeln!(out, "{}", robust::controller_line(&report.controller));
+    let _ = writeln!(out, "{}", robust::controller_lines(&report.controller));
     if let Some(modes) = &report.modes {
         modes_lines(&mut out, modes);
     }

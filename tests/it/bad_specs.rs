@@ -72,6 +72,7 @@ fn witness(kind: &SpecErrorKind) -> Witness {
         K::NotIncreasing { .. } => File("noise-not-increasing.toml"),
         K::TooFewPoints(_) => File("noise-too-few-points.toml"),
         K::DelayOutOfRange { .. } => File("delay-out-of-range.toml"),
+        K::OutOfRange { .. } => File("design-out-of-range.toml"),
         K::NoModules => File("no-modules.toml"),
         K::NoSuchUmbilical { .. } => File("no-such-umbilical.toml"),
         K::AzimuthBoth => File("azimuth-both.toml"),
@@ -103,7 +104,7 @@ fn errors_of(w: Witness) -> Vec<SpecErrorKind> {
 }
 
 /// The witnesses [`witness`] names, one per kind of error.
-const WITNESSES: [Witness; 28] = {
+const WITNESSES: [Witness; 29] = {
     use Witness::{File, Oversized, Unreadable};
     [
         Unreadable,
@@ -129,6 +130,7 @@ const WITNESSES: [Witness; 28] = {
         File("noise-not-increasing.toml"),
         File("noise-too-few-points.toml"),
         File("delay-out-of-range.toml"),
+        File("design-out-of-range.toml"),
         File("no-modules.toml"),
         File("no-such-umbilical.toml"),
         File("azimuth-both.toml"),

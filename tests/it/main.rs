@@ -14,6 +14,7 @@ mod bad_specs;
 mod cli;
 mod cli_check;
 mod derive;
+mod design;
 mod export;
 mod fuzz_analysis;
 mod fuzz_spec_reader;

@@ -287,6 +287,7 @@ fn the_report_decides_from_its_own_assessment_and_says_so_in_json() {
         Verdict::MeetsRobustly { .. } => assert_eq!(verdict, "meets_robustly"),
         Verdict::MeetsNominally { .. } => assert_eq!(verdict, "meets_nominally"),
         Verdict::Misses { .. } => assert_eq!(verdict, "misses"),
+        Verdict::MissesConstraint { .. } => assert_eq!(verdict, "misses_constraint"),
     }
 }
 

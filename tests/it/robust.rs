@@ -17,7 +17,8 @@ use glimit::analysis::robust::assess::along_direction;
 use glimit::analysis::robust::sweep::{Points, monte_carlo, sweep, vertices};
 use glimit::analysis::robust::travel::{MICRO_G, travel};
 use glimit::analysis::robust::{
-    Design, Lft, Parameter, Ranges, UncertaintySet, Verdict, assess, design, mu_curve, mu_grid,
+    Constraints, Design, Lft, Parameter, Ranges, UncertaintySet, Verdict, assess, design, mu_curve,
+    mu_grid,
 };
 use glimit::analysis::simulate::{Scenario, linear, nonlinear};
 use glimit::{Matrices, Reference, TruthModel};
@@ -50,7 +51,8 @@ fn designs() -> &'static [(PathBuf, Config, Design)] {
             .map(|p| {
                 let spec = glimit::spec::Spec::from_path(&p).unwrap();
                 let config = spec.resolve_with(&[]).unwrap();
-                let d = design(&config, &spec.ranges())
+                let ranges = spec.ranges();
+                let d = design(&config, &ranges, &spec.constraints(&ranges))
                     .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
                 (p, config, d)
             })
@@ -66,7 +68,8 @@ fn reference_design() -> &'static (PathBuf, Config, Design) {
         let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml");
         let spec = glimit::spec::Spec::from_path(&p).unwrap();
         let config = spec.resolve_with(&[]).unwrap();
-        let d = design(&config, &spec.ranges()).unwrap();
+        let ranges = spec.ranges();
+        let d = design(&config, &ranges, &spec.constraints(&ranges)).unwrap();
         (p, config, d)
     })
 }
@@ -298,7 +301,12 @@ fn the_default_design_is_robust_on_every_spec() {
     for (path, config, d) in designs() {
         let name = path.file_name().unwrap().to_string_lossy();
         let set = set_of(config);
-        assert!(d.mu.peak_upper < 1.0, "{name}: mu {}", d.mu.peak_upper);
+        // mu's curve, computed here (the design checks only that its upper bound stays below
+        // its limit, stopping early).
+        let lft = Lft::new(config, &set, &d.controller).unwrap();
+        let mu = mu_curve(&lft, &mu_grid(&lft).unwrap()).unwrap();
+        assert!(mu.peak_upper < 1.0, "{name}: mu {}", mu.peak_upper);
+        assert!(d.shortfall().is_empty(), "{name}: {:?}", d.shortfall());
         match vertices(&set) {
             Some(v) => {
                 let s = sweep(config, &set, &d.controller, &v, Points::Vertices, &[], &[]).unwrap();
@@ -320,17 +328,17 @@ fn the_default_design_is_robust_on_every_spec() {
         .unwrap();
         assert_eq!((s.count, s.stable), (10_000, 10_000), "{name}: Monte Carlo");
         assert!(s.worst_abscissa < 0.0);
-        // The travel budget: a 1 micro-g bias within half the 10 mm limit.
+        // The travel: a 1 micro-g bias and a 1 micro-g base step each within the 10 mm limit.
         assert!(
-            d.travel.bias.peak <= 5e-3,
-            "{name}: {} m",
-            d.travel.bias.peak
+            d.travel.bias.peak <= 10e-3 && d.travel.base.peak <= 10e-3,
+            "{name}: {:?}",
+            d.travel
         );
         println!(
             "{name}: {:?}, mu {:.3} at {:.4} Hz, bias travel {:.2} mm, nominal margin {:.1} dB",
             d.gains,
-            d.mu.peak_upper,
-            d.mu.peak_hz,
+            mu.peak_upper,
+            mu.peak_hz,
             d.travel.bias.peak * 1e3,
             d.nominal_margin_db
         );
@@ -452,6 +460,8 @@ fn the_verdict_follows_independently_computed_transmissibility() {
     match a.verdict() {
         Verdict::Misses { .. } => assert!(!nominal_meets),
         Verdict::MeetsNominally { .. } | Verdict::MeetsRobustly { .. } => assert!(nominal_meets),
+        // The assessment alone never judges a design's constraints.
+        Verdict::MissesConstraint { .. } => unreachable!("an assessment's own verdict"),
     }
     // In the direction that could make it false: a loop that barely controls misses.
     let weak = Gains {
@@ -650,7 +660,7 @@ fn a_small_set_with_room_to_travel_meets_the_goal_robustly() {
         travel_limit: 0.5,
         ..Ranges::default().scaled(0.1)
     };
-    let d = design(&config, &ranges).unwrap();
+    let d = design(&config, &ranges, &Constraints::new(&ranges)).unwrap();
     let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
     let a = assess(&config, &set, &d.gains, 300, 11).unwrap();
     let Verdict::MeetsRobustly { margin_db } = a.verdict() else {

@@ -74,7 +74,8 @@ fn verdict_words(verdict: &Verdict) -> &'static str {
     match verdict {
         Verdict::MeetsRobustly { .. } => "verdict: meets the goal robustly",
         Verdict::MeetsNominally { .. } => "verdict: meets the goal nominally, not robustly",
-        Verdict::Misses { .. } => "verdict: misses the goal",
+        Verdict::Misses { .. } => "verdict: misses the goal (the nominal closed loop",
+        Verdict::MissesConstraint { .. } => "verdict: misses the goal (the design misses its",
     }
 }
 
@@ -119,11 +120,17 @@ fn the_reference_spec_is_robust_with_the_default_design() {
     }
     // The verdict on the goal: robust stability holds, so it turns on the curves; the
     // nominal side by the independent dense solve.
+    // The design meets the goal robustly with at least 1 dB to spare (what the synthesis
+    // issue asked of it), under every declared constraint.
     let meets = nominal_meets_independently(&report);
-    match r.verdict {
-        Verdict::Misses { .. } => assert!(!meets),
-        Verdict::MeetsNominally { .. } | Verdict::MeetsRobustly { .. } => assert!(meets),
-    }
+    assert!(meets);
+    let Verdict::MeetsRobustly { margin_db } = r.verdict else {
+        panic!("{:?}", r.verdict);
+    };
+    assert!(margin_db >= 1.0, "{margin_db} dB");
+    let d = report.controller.design.as_ref().unwrap();
+    assert!(d.shortfall().is_empty(), "{:?}", d.shortfall());
+    assert!(t.bias_within && t.base_within);
     // The binary renders that verdict and that mu (not another one).
     let out = run(&["robust", "specs/glimit.toml", "--draws", "1000"]);
     assert!(out.contains(verdict_words(&r.verdict)), "{out}");
@@ -160,6 +167,7 @@ fn full_stiffness_cancellation_is_reported_not_robust_with_its_direction() {
         Verdict::MeetsNominally { by_db, .. } => assert!(meets && by_db.is_infinite()),
         Verdict::Misses { .. } => assert!(!meets),
         Verdict::MeetsRobustly { .. } => panic!("robustly, on an unstable set"),
+        Verdict::MissesConstraint { .. } => panic!("a [control] controller has no design"),
     }
     // The binary renders that verdict and the destabilising point.
     let out = run(&["robust", path.to_str().unwrap(), "--draws", "500"]);

@@ -160,6 +160,14 @@ pub enum SpecErrorKind {
         /// The largest accepted.
         max: usize,
     },
+    /// A `[design]` value outside the range it is defined on.
+    #[error("must be {range}, got {value}")]
+    OutOfRange {
+        /// The value given.
+        value: f64,
+        /// The range, in words (`"in [0, 1)"`).
+        range: &'static str,
+    },
     /// No `[[module]]`.
     #[error("the spec has no [[module]]: at least one isolator module is required")]
     NoModules,

@@ -16,7 +16,9 @@ use std::vec::Vec;
 #[cfg(feature = "std")]
 use crate::Config;
 #[cfg(feature = "std")]
-use crate::analysis::robust::{DesignError, Ranges, design};
+use crate::analysis::robust::unmodelled::Unmodelled;
+#[cfg(feature = "std")]
+use crate::analysis::robust::{Constraints, Design, DesignError, Ranges, design};
 #[cfg(feature = "std")]
 use crate::analysis::sampled::{DEFAULT_ACTUATOR_HZ, MAX_DELAY, Sampling};
 
@@ -108,6 +110,29 @@ impl Spec {
     }
 }
 
+#[cfg(feature = "std")]
+impl Spec {
+    /// The design's constraints: `[design]` over [`Constraints::new`]'s defaults, the travel
+    /// limit of `ranges`, and the sampled loop of `[control]` (its rate, delay and actuator
+    /// lag; the prewarping is the design's, per candidate).
+    pub fn constraints(&self, ranges: &Ranges) -> Constraints {
+        let d = self.design.unwrap_or_default();
+        let defaults = Constraints::new(ranges);
+        let w = Unmodelled::default();
+        Constraints {
+            delay_margin: d
+                .delay_margin_ms
+                .map_or(defaults.delay_margin, |ms| 1e-3 * ms),
+            sampling: Some(self.sampling(&Gains::default())),
+            unmodelled: Some(Unmodelled {
+                level: d.unmodelled_level.unwrap_or(w.level),
+                hz: d.unmodelled_hz.unwrap_or(w.hz),
+            }),
+            ..defaults
+        }
+    }
+}
+
 /// Where the gains of a spec's controller come from ([`Spec::controller`]).
 #[cfg(feature = "std")]
 #[derive(Clone, Debug, PartialEq)]
@@ -128,6 +153,8 @@ pub struct ChosenGains {
     pub gains: Gains,
     /// Where they come from.
     pub source: GainSource,
+    /// The design they come from (`None` when `[control]` gives every gain).
+    pub design: Option<Design>,
 }
 
 #[cfg(feature = "std")]
@@ -156,9 +183,10 @@ impl Spec {
             return Ok(ChosenGains {
                 gains: self.gains(Gains::default()),
                 source: GainSource::Spec,
+                design: None,
             });
         }
-        let d = design(config, ranges)?;
+        let d = design(config, ranges, &self.constraints(ranges))?;
         Ok(ChosenGains {
             gains: self.gains(d.gains),
             source: if keys.is_empty() {
@@ -166,6 +194,7 @@ impl Spec {
             } else {
                 GainSource::Overridden(keys)
             },
+            design: Some(d),
         })
     }
 }
@@ -212,7 +241,9 @@ mod tests {
         let base = spec("");
         let config = base.resolve_with(&[]).unwrap();
         let ranges = base.ranges();
-        let designed = design(&config, &ranges).unwrap().gains;
+        let designed = design(&config, &ranges, &base.constraints(&ranges))
+            .unwrap()
+            .gains;
         let none = base.controller(&config, &ranges).unwrap();
         assert_eq!((none.gains, none.source), (designed, GainSource::Designed));
         let sampling = spec("\n[control]\nsample_hz = 500\n");

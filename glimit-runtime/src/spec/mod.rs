@@ -216,6 +216,8 @@ pub struct Spec {
     pub control: Option<ControlSpec>,
     /// The optional `[robustness]` table: the uncertainty set the analysis must survive.
     pub robustness: Option<RobustnessSpec>,
+    /// The optional `[design]` table: the default controller's constraints.
+    pub design: Option<DesignSpec>,
     /// The optional `[noise]` table: sensor and actuator noise, the base environment and
     /// the residual-acceleration requirement.
     pub noise: Option<NoiseSpec>,
@@ -260,6 +262,19 @@ pub struct RobustnessSpec {
     pub cm_offset: Option<f64>,
     /// `travel_limit` (m): the allowed relative displacement at the position sensors.
     pub travel_limit: Option<f64>,
+}
+
+/// The `[design]` table: the constraints the default controller is designed under
+/// (`glimit_runtime::analysis::robust::design`), each optional with its default there.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DesignSpec {
+    /// `delay_margin_ms` (ms, >= 0): the delay every actuator must take at once; 0: none.
+    pub delay_margin_ms: Option<f64>,
+    /// `unmodelled_level` (in [0, 1)): the unmodelled dynamics' relative size at low
+    /// frequency.
+    pub unmodelled_level: Option<f64>,
+    /// `unmodelled_hz` (Hz, >= 0.01): where the unmodelled dynamics reach 100 %.
+    pub unmodelled_hz: Option<f64>,
 }
 
 /// The `[control]` table: bandwidths (Hz) of the g-LIMIT control loops used by the

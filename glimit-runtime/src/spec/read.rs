@@ -14,8 +14,8 @@ use toml::de::{DeTable, DeValue};
 
 use super::error::{Location, SpecError, SpecErrorKind, SpecErrors};
 use super::{
-    Azimuth, Body, ControlSpec, Inertia, ModuleSpec, NoiseSpec, Parameter, Payload, Point,
-    RobustnessSpec, Scalar, ScalarValue, Spec, Tensor, UmbilicalSpec,
+    Azimuth, Body, ControlSpec, DesignSpec, Inertia, ModuleSpec, NoiseSpec, Parameter, Payload,
+    Point, RobustnessSpec, Scalar, ScalarValue, Spec, Tensor, UmbilicalSpec,
 };
 
 const ROOT_KEYS: &[&str] = &[
@@ -29,6 +29,7 @@ const ROOT_KEYS: &[&str] = &[
     "uncertainty",
     "control",
     "robustness",
+    "design",
     "noise",
 ];
 const BODY_KEYS: &[&str] = &["mass", "cm", "inertia"];
@@ -72,6 +73,7 @@ const NOISE_KEYS: &[&str] = &[
 /// The longest computation delay `control.delay_samples` accepts (samples): the sampled-data
 /// analysis' `MAX_DELAY`.
 pub const MAX_DELAY_SAMPLES: usize = 64;
+const DESIGN_KEYS: &[&str] = &["delay_margin_ms", "unmodelled_level", "unmodelled_hz"];
 const ROBUSTNESS_KEYS: &[&str] = &[
     "stiffness",
     "damping",
@@ -253,6 +255,39 @@ impl<'a> Reader<'a> {
             return None;
         }
         Some([lo, hi])
+    }
+
+    /// The `[design]` table: the design's constraints beyond the set and the travel limit.
+    fn design(&mut self, t: &DeTable<'_>) -> DesignSpec {
+        self.unknown_keys(t, "design", DESIGN_KEYS);
+        let mut ranged = |key: &str, ok: fn(f64) -> bool, range: &'static str| {
+            let v = Self::get(t, key)?;
+            let path = join("design", key);
+            let x = self.number(v, &path)?;
+            if ok(x) {
+                Some(x)
+            } else {
+                self.error(
+                    v.span().start,
+                    &path,
+                    SpecErrorKind::OutOfRange { value: x, range },
+                );
+                None
+            }
+        };
+        DesignSpec {
+            delay_margin_ms: ranged("delay_margin_ms", |x| x >= 0.0, "a delay of 0 ms or more"),
+            unmodelled_level: ranged(
+                "unmodelled_level",
+                |x| (0.0..1.0).contains(&x),
+                "a fraction in [0, 1) (the relative uncertainty at low frequency)",
+            ),
+            unmodelled_hz: ranged(
+                "unmodelled_hz",
+                |x| x >= 0.01,
+                "a frequency of at least 0.01 Hz (the goal band's bottom: a model wrong by 100 % there is no model)",
+            ),
+        }
     }
 
     /// The `[robustness]` table: the declared uncertainty set and the travel limit.
@@ -641,11 +676,15 @@ impl<'a> Reader<'a> {
         let robustness = Self::get(root, "robustness")
             .and_then(|v| self.table(v, "robustness"))
             .map(|t| self.robustness(t));
+        let design = Self::get(root, "design")
+            .and_then(|v| self.table(v, "design"))
+            .map(|t| self.design(t));
         let noise = Self::get(root, "noise")
             .and_then(|v| self.table(v, "noise"))
             .map(|t| self.noise(t));
         Some(Spec {
             control,
+            design,
             robustness,
             noise,
             file: self.file.to_owned(),

@@ -12,7 +12,7 @@ use super::{
     Settling, Warning,
 };
 use crate::analysis::modes::Mode;
-use crate::analysis::robust::{Points, Verdict};
+use crate::analysis::robust::{Design, Points, Verdict};
 use crate::analysis::stability::Stability;
 use crate::spec::GainSource;
 
@@ -46,6 +46,7 @@ fn controller(c: &Chosen) -> Value {
         "leak_hz": num(g.leak_hz),
         "cancellation": num(g.cancellation),
         "source": source,
+        "design": c.design.as_ref().map_or(Value::Null, design),
     })
 }
 
@@ -89,7 +90,43 @@ fn verdict(v: &Verdict) -> Value {
         Verdict::Misses { hz, by_db } => {
             json!({ "kind": "misses", "hz": num(hz), "by_db": num(by_db) })
         }
+        Verdict::MissesConstraint {
+            constraint,
+            value,
+            limit,
+        } => json!({
+            "kind": "misses_constraint",
+            "constraint": constraint.key(),
+            "value": num(value),
+            "limit": num(limit),
+        }),
     }
+}
+
+fn design(d: &Design) -> Value {
+    let bounds: Vec<Value> = d
+        .constraints
+        .iter()
+        .map(|b| {
+            json!({
+                "constraint": b.constraint.key(),
+                "value": num(b.value),
+                "limit": num(b.limit),
+                "binding": b.binding(),
+                "violated": b.violated(),
+            })
+        })
+        .collect();
+    json!({
+        "margin_db": num(d.margin_db),
+        "nominal_margin_db": num(d.nominal_margin_db),
+        "plants_checked": d.checked,
+        "constraints": bounds,
+        "active_bounds": d.active_bounds,
+        "evaluations": d.evaluations,
+        "capped": d.capped,
+        "rounds": d.rounds,
+    })
 }
 
 fn peak(p: &Peak) -> Value {

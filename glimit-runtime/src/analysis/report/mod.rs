@@ -39,7 +39,9 @@ pub use warnings::{CONDITION_WARNING, Warning, model_warnings, spec_warnings, wa
 use crate::analysis::cases::{Case, RunError, run};
 use crate::analysis::control::Gains;
 use crate::analysis::modes::{Mode, ModesError};
-use crate::analysis::robust::{AssessStage, DesignError, UncertaintySet, assess_observed};
+use crate::analysis::robust::{
+    AssessStage, Design, DesignError, UncertaintySet, Verdict, assess_observed,
+};
 use crate::error::ModelError;
 use crate::matrices::Matrices;
 use crate::reference::Reference;
@@ -131,6 +133,9 @@ pub struct Chosen {
     /// Where they come from; `None` for no controller (only open-loop work,
     /// `simulate --case 1`).
     pub source: Option<GainSource>,
+    /// The design the gains come from, with what it met and what held it back (`None` when
+    /// `[control]` gives every gain).
+    pub design: Option<Design>,
 }
 
 /// Why a report cannot be computed at all (a part that fails on its own, such as the
@@ -179,6 +184,17 @@ pub struct Report {
 }
 
 impl Report {
+    /// The default controller's design for `spec` (whose resolved model is `reference`)
+    /// under its declared constraints, whatever `[control]` gives (`glimit design`).
+    pub fn design(spec: &Spec, reference: &Reference) -> Result<Design, ReportError> {
+        let ranges = spec.ranges();
+        Ok(crate::analysis::robust::design(
+            reference.config(),
+            &ranges,
+            &spec.constraints(&ranges),
+        )?)
+    }
+
     /// Runs `parts` of the analysis of `spec`, whose resolved model is `reference`, calling
     /// `progress` as each stage starts.
     pub fn run(
@@ -195,12 +211,14 @@ impl Report {
             Chosen {
                 gains: Gains::default(),
                 source: None,
+                design: None,
             }
         } else {
             let c = spec.controller(config, &ranges)?;
             Chosen {
                 gains: c.gains,
                 source: Some(c.source),
+                design: c.design,
             }
         };
         let matrices = Matrices::from_reference(reference);
@@ -246,7 +264,20 @@ impl Report {
             options.seed,
             &mut |s| progress(Stage::Robustness(s)),
         )?;
-        let robustness = Robustness::new(a, &report.matrices);
+        let mut robustness = Robustness::new(a, &report.matrices);
+        // A design that misses a declared constraint misses the goal, whatever the
+        // transmissibility says: the constraint is part of what was asked.
+        if let (Some(GainSource::Designed), Some(d)) =
+            (&report.controller.source, &report.controller.design)
+        {
+            if let Some(b) = d.shortfall().first() {
+                robustness.verdict = Verdict::MissesConstraint {
+                    constraint: b.constraint,
+                    value: b.value,
+                    limit: b.limit,
+                };
+            }
+        }
         if parts == Parts::Report {
             progress(Stage::Residual);
             report.residual = Some(ResidualAcceleration::new(

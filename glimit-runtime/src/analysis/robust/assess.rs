@@ -84,6 +84,16 @@ pub enum Verdict {
         /// By how much (dB).
         by_db: f64,
     },
+    /// The designed controller misses one of the design's declared constraints (the first
+    /// of [`super::Design::shortfall`]): the goal, as asked, is not met.
+    MissesConstraint {
+        /// Which.
+        constraint: super::design::Constraint,
+        /// The value reached (the unit of [`super::design::Bound::value`]).
+        value: f64,
+        /// Its limit.
+        limit: f64,
+    },
 }
 
 /// The worst (largest) `t - goal` in dB over the goal band, and where.

@@ -12,6 +12,7 @@
 //!   subject to robust stability over the set and the travel budget.
 
 pub mod assess;
+pub mod delay;
 pub mod design;
 pub mod lft;
 pub mod margins;
@@ -19,11 +20,12 @@ pub mod mu;
 pub mod set;
 pub mod sweep;
 pub mod travel;
+pub mod unmodelled;
 
 use alloc::vec::Vec;
 
 pub use assess::{AssessStage, Assessment, Verdict, assess, assess_observed};
-pub use design::{Design, DesignError, design};
+pub use design::{Constraints, Design, DesignError, design};
 pub use lft::Lft;
 pub use set::{Parameter, Ranges, UncertaintySet};
 pub use sweep::{Points, Sweep};

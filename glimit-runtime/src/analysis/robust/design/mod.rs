@@ -1,39 +1,56 @@
 //! The default controller: the g-LIMIT architecture (an inner acceleration loop, an outer
-//! centring loop, an optional cancellation of the modelled umbilical stiffness) with gains
-//! chosen by the tool for the best nominal transmissibility *subject to* robust stability over
-//! the declared set and the travel budget.
+//! centring loop, an optional cancellation of the modelled umbilical stiffness) with its four
+//! gains chosen by a constrained optimisation:
 //!
-//! The search is a grid over three design variables (cancellation fraction, position corner,
-//! acceleration bandwidth); the fourth, the leak, is then the smallest of [`LEAK_HZ`] that
-//! keeps the accelerometer-bias travel within half the limit (a larger leak forgets the bias
-//! sooner, but takes the inertial damping away below its corner, so the smallest that meets
-//! the budget isolates best). Candidates are ranked by their nominal margin to the g-LIMIT
-//! goal (worst site, 0.01-10 Hz), counted up to [`ENOUGH_MARGIN_DB`]: beyond that the design
-//! prefers the lower acceleration bandwidth, then the smaller cancellation (what demands less
-//! of the actuators and of the model). In that order each candidate must have mu's upper
-//! bound below [`MU_LIMIT`] over the whole set and keep every vertex (or, beyond 2^12
-//! vertices, [`DESIGN_DRAWS`] Monte Carlo draws) stable; the first that passes is the
-//! design.
+//! **maximise** the smallest margin to the g-LIMIT goal over 0.01-10 Hz of the envelope over
+//! the declared set (worst site, every plant checked), **subject to** the declared
+//! [`Constraints`], each checked on every plant it depends on:
+//!
+//! - robust stability: every vertex of the box (or [`DESIGN_DRAWS`] Monte Carlo draws beyond
+//!   2^12 vertices) stable, and mu's upper bound below [`MU_LIMIT`];
+//! - travel: the 1 micro-g accelerometer bias and the 1 micro-g base step each within the
+//!   travel limit at the position sensors, on the nominal plant and on each parameter alone
+//!   at either bound (the step responses are the dearest check; the travel grows with the
+//!   softest umbilicals and the weakest actuators, which these points contain);
+//! - the delay margin with every actuator delayed at once ([`super::delay`]), on every plant;
+//! - the sampled loop (the declared rate, computation delay and actuator lag) stable on every
+//!   plant;
+//! - the unmodelled dynamics' small-gain bound below 1 ([`super::unmodelled`]) on every plant.
+//!
+//! The method: the gains in log scale (the cancellation linear) on a box wide enough that a
+//! bound is not the reason ([`BOUNDS`]; an active bound is reported), Nelder-Mead from
+//! [`STARTS`] starting points on a screen of plants (the nominal one and each parameter alone
+//! at either bound), infeasible points ranked below every feasible one by how far they are
+//! from feasible. The best candidate is then checked on the whole set; a plant that fails it,
+//! or that sets a smaller margin than the screen saw, joins the screen and the search goes on
+//! from there (at most [`MAX_ROUNDS`] rounds). Cheap screens first, the full check last: the
+//! candidate taken has passed every check on every plant, or the design says which
+//! constraint it misses and by how much.
 
-use alloc::boxed::Box;
-use alloc::string::String;
+mod checks;
+pub mod simplex;
+
 use alloc::vec::Vec;
 
+use rayon::prelude::*;
+
+use self::checks::{Check, NO_BACKOFF, Point, SEARCH_BACKOFF, Which, check};
 use super::lft::{Lft, LftError};
 use super::set::{Ranges, UncertaintySet};
-use super::sweep::{Points, SweepError, monte_carlo, sweep, vertices};
-use super::travel::{TravelBudget, bias_travel, travel};
-use super::{MuCurve, MuCurveError, mu_curve, mu_grid, mu_reaches};
+use super::sweep::{SweepError, monte_carlo, vertices};
+use super::travel::{TravelBudget, travel};
+use super::unmodelled::Unmodelled;
+use super::{MuCurveError, envelope_grid, mu_grid, mu_reaches};
 use crate::analysis::control::{ClosedLoop, ControlError, Controller, Gains, Loops};
-use crate::analysis::freq::{SiteResponse, db, goal, log_grid, sites};
+use crate::analysis::eigen::eigenvalues;
+use crate::analysis::freq::{SiteResponse, db, goal, log_grid, resonances, sites};
+use crate::analysis::noise::Plant;
+use crate::analysis::robust::delay::simultaneous_delay_margin;
+use crate::analysis::sampled::Sampling;
 use crate::config::Config;
 use crate::error::ModelError;
 use crate::matrices::Matrices;
 use crate::reference::Reference;
-
-/// Nominal margin to the goal (dB) beyond which a candidate is "good enough" and the
-/// search prefers gentler gains.
-pub const ENOUGH_MARGIN_DB: f64 = 6.0;
 
 /// The mu upper bound a design must stay below: 1 with 5 % to spare for what the LFT covers
 /// only to first order (the centre of mass, and products of the mass with the others).
@@ -42,58 +59,226 @@ pub const MU_LIMIT: f64 = 0.95;
 /// Monte Carlo draws a candidate must survive when the box has too many vertices.
 pub const DESIGN_DRAWS: usize = 512;
 
-/// Vertices drawn at random for the quick rejection before the full sweep.
-const QUICK_DRAWS: usize = 64;
-
 /// The seed of the design's Monte Carlo.
 pub const DESIGN_SEED: u64 = 0x6c_696d_6974; // "limit"
 
-/// The grid of the design search: cancellation fractions.
-pub const CANCELLATION: [f64; 4] = [0.0, 0.25, 0.5, 0.75];
-/// Position corners (Hz).
-pub const POSITION_HZ: [f64; 6] = [0.002, 0.003, 0.004, 0.005, 0.006, 0.008];
-/// Acceleration-loop bandwidths (Hz). Capped at 8 Hz on purpose: the nominal margin keeps
-/// improving with bandwidth (a 16 Hz loop with 90 % cancellation reaches -0.4 dB on the
-/// reference spec against -1.4 dB at 8 Hz), but the delay margin falls as 1/bandwidth
-/// (31 ms at 8 Hz) and the loop must run sampled on a processor.
-pub const ACCELERATION_HZ: [f64; 6] = [0.5, 1.0, 2.0, 3.0, 5.0, 8.0];
-/// Leak corners (Hz), in increasing order: 1e-4 to 5e-2 at about 3 per decade.
-pub const LEAK_HZ: [f64; 9] = [1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2];
+/// The default of `design.delay_margin_ms`: 5 ms with every actuator delayed at once.
+pub const DEFAULT_DELAY_MARGIN: f64 = 5e-3;
 
-/// A controller and the evidence that it is robust.
+/// The search box of each gain: name, lower and upper bound, and whether the search moves
+/// in its logarithm. Each is wider than any g-LIMIT-like design needs: a corner of 0.1 mHz
+/// to 0.1 Hz (the goal's corner is 10 mHz), an acceleration loop of 0.1 to 300 Hz (the
+/// default unmodelled dynamics reach 100 % at 100 Hz), a leak of 1 micro-Hz to 1 Hz, and
+/// from none to all of the modelled stiffness cancelled (more would be positive feedback
+/// on a stiffness the model does not know better).
+pub const BOUNDS: [(&str, f64, f64, bool); 4] = [
+    ("position_hz", 1e-4, 0.1, true),
+    ("acceleration_hz", 0.1, 300.0, true),
+    ("leak_hz", 1e-6, 1.0, true),
+    ("cancellation", 0.0, 1.0, false),
+];
+
+/// The starting points of the search: a slow, a medium and a fast acceleration loop
+/// (2, 8 and 30 Hz), each with a 5 mHz corner, a 2 mHz leak and half the stiffness
+/// cancelled: the middle of the range each gain has in practice.
+pub const STARTS: [Gains; 3] = [
+    Gains {
+        position_hz: 0.005,
+        acceleration_hz: 2.0,
+        leak_hz: 0.002,
+        cancellation: 0.5,
+    },
+    Gains {
+        position_hz: 0.005,
+        acceleration_hz: 8.0,
+        leak_hz: 0.002,
+        cancellation: 0.5,
+    },
+    Gains {
+        position_hz: 0.005,
+        acceleration_hz: 30.0,
+        leak_hz: 0.002,
+        cancellation: 0.5,
+    },
+];
+
+/// The evaluations each local search may make (the cap is reported when reached).
+pub const MAX_EVALUATIONS: usize = 150;
+
+/// The rounds of "check on the whole set, add what fails to the screen, search again".
+pub const MAX_ROUNDS: usize = 4;
+
+/// The margin (dB) by which the whole set may fall short of the screen's before the plant
+/// that sets it joins the screen.
+const SCREEN_SLACK_DB: f64 = 0.05;
+
+/// The search's frequency grid: 8 per decade over the goal band (the full check uses the
+/// report's 20 and the resonances).
+const SEARCH_PER_DECADE: usize = 8;
+
+/// What a design must satisfy besides robust stability (the spec's `[design]` table and
+/// `[robustness] travel_limit`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Constraints {
+    /// The travel limit at the position sensors (m): the bias and base-step travel each.
+    pub travel_limit: f64,
+    /// The delay every actuator must take at once (s); 0 for none.
+    pub delay_margin: f64,
+    /// The sampled loop that must be stable (the prewarping is set per candidate, at its
+    /// acceleration bandwidth); `None`: not checked.
+    pub sampling: Option<Sampling>,
+    /// The unmodelled dynamics the loop must be stable against; `None`: not checked.
+    pub unmodelled: Option<Unmodelled>,
+}
+
+impl Constraints {
+    /// The defaults: the set's travel limit, [`DEFAULT_DELAY_MARGIN`], the default
+    /// [`Sampling`] (2 kHz, one sample of delay, 1 kHz actuators) and the default
+    /// [`Unmodelled`] weight.
+    pub fn new(ranges: &Ranges) -> Constraints {
+        Constraints {
+            travel_limit: ranges.travel_limit,
+            delay_margin: DEFAULT_DELAY_MARGIN,
+            sampling: Some(Sampling::default()),
+            unmodelled: Some(Unmodelled::default()),
+        }
+    }
+}
+
+/// One of the design's constraints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Constraint {
+    /// Every plant of the set stable.
+    Stability,
+    /// mu's upper bound below [`MU_LIMIT`].
+    Mu,
+    /// The travel within the limit.
+    Travel,
+    /// The delay margin with every actuator delayed at once.
+    DelayMargin,
+    /// The sampled loop stable.
+    Sampled,
+    /// The unmodelled dynamics' small-gain bound below 1.
+    Unmodelled,
+}
+
+impl Constraint {
+    /// The key of `report.json` (`stability`, `mu`, `travel`, `delay_margin`, `sampled`,
+    /// `unmodelled`).
+    pub fn key(&self) -> &'static str {
+        match self {
+            Constraint::Stability => "stability",
+            Constraint::Mu => "mu",
+            Constraint::Travel => "travel",
+            Constraint::DelayMargin => "delay_margin",
+            Constraint::Sampled => "sampled",
+            Constraint::Unmodelled => "unmodelled",
+        }
+    }
+
+    /// A short name for messages.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Constraint::Stability => "robust stability",
+            Constraint::Mu => "mu",
+            Constraint::Travel => "travel",
+            Constraint::DelayMargin => "delay margin",
+            Constraint::Sampled => "sampled loop",
+            Constraint::Unmodelled => "unmodelled dynamics",
+        }
+    }
+}
+
+/// A constraint with the value the design reached and its limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bound {
+    /// Which.
+    pub constraint: Constraint,
+    /// The value reached (worst over the plants checked): unstable plants (count), mu, the
+    /// travel (m), the delay margin (s), the sampled modulus, the small-gain bound.
+    pub value: f64,
+    /// The limit.
+    pub limit: f64,
+}
+
+impl Bound {
+    /// Whether the value is within 12 % (the delay) or 7 % (the others) of the limit: the
+    /// search holds the delay 10 % and the travel and small-gain bound 5 % inside theirs, so
+    /// a constraint that stops the search lands there. The constraint holds the design back.
+    /// Robust stability, mu and the sampled loop are pass or fail: binding only when
+    /// violated (a sampled loop's largest modulus is next to 1 whenever the loop has slow
+    /// poles, as every isolator's leak and centring loop give it).
+    pub fn binding(&self) -> bool {
+        match self.constraint {
+            Constraint::Stability | Constraint::Mu | Constraint::Sampled => self.violated(),
+            Constraint::DelayMargin => self.value <= 1.12 * self.limit,
+            _ => self.value >= 0.93 * self.limit,
+        }
+    }
+
+    /// Whether the value breaks the limit.
+    pub fn violated(&self) -> bool {
+        match self.constraint {
+            Constraint::Stability => self.value > 0.0,
+            Constraint::DelayMargin => self.value < self.limit,
+            Constraint::Travel => self.value > self.limit,
+            _ => self.value >= self.limit,
+        }
+    }
+}
+
+/// A designed controller, the evidence for it, and what holds it back.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Design {
     /// The gains.
     pub gains: Gains,
     /// The controller (both loops).
     pub controller: Controller,
+    /// The smallest margin to the goal over the goal band of every plant checked (dB,
+    /// worst site; the vertices or the design's draws, on the report's frequency grid).
+    pub margin_db: f64,
     /// The nominal margin to the goal (dB, worst site, 0.01-10 Hz).
     pub nominal_margin_db: f64,
     /// The travel budget on the nominal plant.
     pub travel: TravelBudget,
-    /// mu over the set.
-    pub mu: MuCurve,
-    /// The vertex sweep (or the design's Monte Carlo) on the exact plants.
-    pub sweep: super::Sweep,
-    /// How many candidates were ranked.
-    pub candidates: usize,
+    /// Each constraint, the value reached and its limit.
+    pub constraints: Vec<Bound>,
+    /// The gains whose search bound is active (within 1 % of the box in search units).
+    pub active_bounds: Vec<&'static str>,
+    /// The plants of the full check (the vertices or the design's draws).
+    pub checked: usize,
+    /// Evaluations of the objective, over every start and round.
+    pub evaluations: usize,
+    /// Whether a local search stopped at its evaluation cap.
+    pub capped: bool,
+    /// The rounds of full checks made.
+    pub rounds: usize,
 }
 
-/// Why no design was found, or the search failed.
+impl Design {
+    /// The constraints the design misses (empty when it meets them all).
+    pub fn shortfall(&self) -> Vec<Bound> {
+        self.constraints
+            .iter()
+            .copied()
+            .filter(Bound::violated)
+            .collect()
+    }
+
+    /// The constraints at their limits, or beyond ([`Bound::binding`]): what holds the
+    /// margin back.
+    pub fn binding(&self) -> Vec<Bound> {
+        self.constraints
+            .iter()
+            .copied()
+            .filter(|b| b.binding() || b.violated())
+            .collect()
+    }
+}
+
+/// Why the search failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum DesignError {
-    /// No candidate is robustly stable (or within the travel budget) over the declared set.
-    #[error(
-        "no controller of the search grid is robustly stable over the declared set with the travel budget: {culprits}; the largest set that can be met is {largest:.0} % of the declared one (every range scaled about nominal)",
-        culprits = if .culprits.is_empty() { String::from("no single parameter range is the cause, their combination is") } else { alloc::format!("{} alone make{} it impossible", .culprits.join(", "), if .culprits.len() == 1 { "s" } else { "" }) },
-        largest = 100.0 * .largest
-    )]
-    Infeasible {
-        /// The parameter ranges that, alone at their declared size, defeat every candidate.
-        culprits: Vec<String>,
-        /// The largest scale factor of the whole set that some candidate meets.
-        largest: f64,
-    },
     /// The model cannot be evaluated.
     #[error(transparent)]
     Model(#[from] ModelError),
@@ -128,270 +313,532 @@ pub fn nominal_margin(cl: &ClosedLoop, config: &Config) -> f64 {
         })
 }
 
-/// What shows a candidate robust.
-struct Evidence {
-    mu: MuCurve,
-    sweep: super::Sweep,
-    travel: TravelBudget,
-}
-
-/// What a candidate shows: robust (with its evidence) or not.
-enum Verdict {
-    Robust(Box<Evidence>),
-    Not,
-}
-
-fn assess(
-    config: &Config,
-    nominal: &Matrices,
-    set: &UncertaintySet,
-    gains: &Gains,
-    travel_limit: f64,
-) -> Result<Verdict, DesignError> {
-    let k = Controller::design(nominal, gains, Loops::BOTH)?;
-    // Unstable or not computable: not a candidate.
-    let Ok(budget) = travel(nominal, &k) else {
-        return Ok(Verdict::Not);
-    };
-    if budget.bias.peak > 0.5 * travel_limit {
-        return Ok(Verdict::Not);
+/// The gains at box coordinates `u` in `[0, 1]^4`.
+pub fn gains_at(u: &[f64]) -> Gains {
+    let v: Vec<f64> = BOUNDS
+        .iter()
+        .zip(u)
+        .map(|((_, lo, hi, log), u)| {
+            if *log {
+                libm::exp(libm::log(*lo) + u * (libm::log(*hi) - libm::log(*lo)))
+            } else {
+                lo + u * (hi - lo)
+            }
+        })
+        .collect();
+    Gains {
+        position_hz: v[0],
+        acceleration_hz: v[1],
+        leak_hz: v[2],
+        cancellation: v[3],
     }
-    // A quick rejection first: each parameter alone at either bound, and a few vertices.
-    let mut probes: Vec<Vec<f64>> = Vec::new();
+}
+
+/// `x` to three significant digits.
+fn significant(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = libm::pow(10.0, 2.0 - libm::floor(libm::log10(x.abs())));
+    libm::round(x * scale) / scale
+}
+
+/// The gains to three significant digits (the cancellation to three decimals): what a
+/// person writes into `[control]`, checked as such by the full check.
+pub fn rounded(g: &Gains) -> Gains {
+    Gains {
+        position_hz: significant(g.position_hz),
+        acceleration_hz: significant(g.acceleration_hz),
+        leak_hz: significant(g.leak_hz),
+        cancellation: libm::round(g.cancellation * 1e3) / 1e3,
+    }
+}
+
+/// The box coordinates of `gains` (clamped to the box).
+pub fn coordinates(gains: &Gains) -> Vec<f64> {
+    let v = [
+        gains.position_hz,
+        gains.acceleration_hz,
+        gains.leak_hz,
+        gains.cancellation,
+    ];
+    BOUNDS
+        .iter()
+        .zip(v)
+        .map(|((_, lo, hi, log), v)| {
+            let u = if *log {
+                (libm::log(v) - libm::log(*lo)) / (libm::log(*hi) - libm::log(*lo))
+            } else {
+                (v - lo) / (hi - lo)
+            };
+            u.clamp(0.0, 1.0)
+        })
+        .collect()
+}
+
+/// The points of the set, built in parallel.
+fn points(
+    config: &Config,
+    set: &UncertaintySet,
+    values: Vec<Vec<f64>>,
+) -> Result<Vec<Point>, DesignError> {
+    values
+        .into_par_iter()
+        .map(|values| {
+            let matrices = set
+                .plant(config, &values)
+                .map_err(|source| SweepError::Model {
+                    at: set.describe(&values),
+                    source,
+                })?;
+            let plant = Plant::from_matrices(&matrices);
+            Ok(Point {
+                values,
+                matrices,
+                plant,
+            })
+        })
+        .collect()
+}
+
+/// The screen's starting plants, each with what the search checks on it: the nominal one
+/// (everything), each parameter alone at either bound (stability and the margin), and four
+/// vertices of the box where the physics puts the extremes: the loop gain's (every
+/// actuator strong and the mass light, and the reverse: the delay, sampled and
+/// unmodelled-dynamics checks) and the umbilicals' (all stiff and damped: the
+/// transmissibility at the goal's low end; all soft: the travel).
+fn screen_values(set: &UncertaintySet) -> Vec<(Vec<f64>, Which)> {
+    use super::set::Parameter;
+    let along = |sign: &dyn Fn(&Parameter) -> f64| -> Vec<f64> {
+        let delta: Vec<f64> = set.parameters.iter().map(sign).collect();
+        let at = set.at(&delta);
+        // Parameters left at 0 stay nominal (the box's centre is not the nominal point).
+        set.nominal()
+            .into_iter()
+            .zip(at)
+            .zip(&delta)
+            .map(|((n, a), d)| if *d == 0.0 { n } else { a })
+            .collect()
+    };
+    let all = Which {
+        constraints: true,
+        travel: true,
+    };
+    let mut out = alloc::vec![(set.nominal(), all)];
     for j in 0..set.len() {
         for d in [-1.0, 1.0] {
-            let mut delta = alloc::vec![0.0; set.len()];
-            delta[j] = d;
-            probes.push(set.at(&delta));
+            let v = along(&|p| if *p == set.parameters[j] { d } else { 0.0 });
+            out.push((v, Which::default()));
         }
     }
-    probes.extend(
-        monte_carlo(set, QUICK_DRAWS, DESIGN_SEED)
-            .into_iter()
-            .map(|p| {
-                // Pushed out to the nearest vertex.
-                let delta: Vec<f64> = p
-                    .iter()
-                    .zip(&set.bounds)
-                    .map(|(v, [lo, hi])| if 2.0 * v >= lo + hi { 1.0 } else { -1.0 })
-                    .collect();
-                set.at(&delta)
-            }),
-    );
-    // A closed loop whose eigenvalues cannot be computed is not shown stable: not a candidate.
-    let stable = |points: &[Vec<f64>], kind| match sweep(config, set, &k, points, kind, &[], &[]) {
-        Ok(s) => Ok(s.all_stable().then_some(s)),
-        Err(SweepError::Eigen { .. }) => Ok(None),
-        Err(e) => Err(e),
-    };
-    if stable(&probes, Points::Vertices)?.is_none() {
-        return Ok(Verdict::Not);
+    for sign in [1.0, -1.0] {
+        let loop_gain = along(&|p| match p {
+            Parameter::ActuatorGain(_) => sign,
+            Parameter::Mass => -sign,
+            _ => 0.0,
+        });
+        out.push((
+            loop_gain,
+            Which {
+                constraints: true,
+                travel: false,
+            },
+        ));
+        let umbilicals = along(&|p| match p {
+            Parameter::Stiffness(_) | Parameter::Damping(_) => sign,
+            _ => 0.0,
+        });
+        out.push((
+            umbilicals,
+            Which {
+                constraints: false,
+                travel: sign < 0.0,
+            },
+        ));
     }
-    let (points, kind) = match vertices(set) {
-        Some(v) => (v, Points::Vertices),
+    // A set of one point (or with no actuator or umbilical parameter) repeats the nominal
+    // plant: once is enough.
+    let mut unique: Vec<(Vec<f64>, Which)> = Vec::with_capacity(out.len());
+    for (v, w) in out {
+        match unique.iter_mut().find(|(u, _)| *u == v) {
+            Some((_, old)) => {
+                old.constraints |= w.constraints;
+                old.travel |= w.travel;
+            }
+            None => unique.push((v, w)),
+        }
+    }
+    unique
+}
+
+/// The design problem on one configuration.
+struct Problem<'a> {
+    nominal: &'a Matrices,
+    constraints: &'a Constraints,
+    sites: Vec<crate::analysis::freq::Site>,
+    /// The search's frequency grid.
+    grid: Vec<f64>,
+}
+
+impl Problem<'_> {
+    /// The objective at `gains` over `screen` (each plant with what is checked on it): the
+    /// smallest margin when every check passes, else `-1000` less the violation.
+    fn value(&self, gains: &Gains, screen: &[(Point, Which)]) -> f64 {
+        let Ok(k) = Controller::design(self.nominal, gains, Loops::BOTH) else {
+            return f64::NEG_INFINITY;
+        };
+        let checks: Vec<Check> = screen
+            .par_iter()
+            .map(|(p, which)| {
+                check(
+                    p,
+                    &k,
+                    gains,
+                    self.constraints,
+                    &self.sites,
+                    &self.grid,
+                    *which,
+                    &SEARCH_BACKOFF,
+                )
+            })
+            .collect();
+        let violation: f64 = checks.iter().map(|c| c.violation(&SEARCH_BACKOFF)).sum();
+        if violation > 0.0 {
+            return -1000.0 - violation;
+        }
+        checks
+            .iter()
+            .map(|c| c.margin_db)
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Designs the default controller for `config` over the set of `ranges` under
+/// `constraints` (module docs).
+pub fn design(
+    config: &Config,
+    ranges: &Ranges,
+    constraints: &Constraints,
+) -> Result<Design, DesignError> {
+    let nominal = Matrices::from_reference(&Reference::new(config.clone())?);
+    // The controller family must exist on this configuration at all.
+    Controller::design(&nominal, &STARTS[0], Loops::BOTH)?;
+    let set = UncertaintySet::new(*ranges, config.umbilical_count(), config.module_count());
+    let problem = Problem {
+        nominal: &nominal,
+        constraints,
+        sites: sites(config),
+        grid: log_grid(1e-2, 1e1, SEARCH_PER_DECADE),
+    };
+    let (values, which): (Vec<_>, Vec<_>) = screen_values(&set).into_iter().unzip();
+    let mut screen: Vec<(Point, Which)> = points(config, &set, values)?
+        .into_iter()
+        .zip(which)
+        .collect();
+    let (all, checked) = match vertices(&set) {
+        Some(v) => {
+            let n = v.len();
+            (points(config, &set, v)?, n)
+        }
         None => (
-            monte_carlo(set, DESIGN_DRAWS, DESIGN_SEED),
-            Points::MonteCarlo { seed: DESIGN_SEED },
+            points(config, &set, monte_carlo(&set, DESIGN_DRAWS, DESIGN_SEED))?,
+            DESIGN_DRAWS,
         ),
     };
-    let Some(s) = stable(&points, kind)? else {
-        return Ok(Verdict::Not);
+    let settings = simplex::Settings {
+        step: 0.08,
+        max_evaluations: MAX_EVALUATIONS,
+        value_tolerance: 0.02,
+        size_tolerance: 5e-3,
     };
-    let lft = Lft::new(config, set, &k)?;
-    let grid = mu_grid(&lft)?;
-    match mu_reaches(&lft, &grid, MU_LIMIT) {
-        Ok(false) => {}
-        Ok(true) | Err(MuCurveError::Pole(_)) => return Ok(Verdict::Not),
-        Err(e) => return Err(e.into()),
-    }
-    let mu = match mu_curve(&lft, &grid) {
-        Ok(m) if m.peak_upper < MU_LIMIT => m,
-        Ok(_) | Err(MuCurveError::Pole(_)) => return Ok(Verdict::Not),
-        Err(e) => return Err(e.into()),
-    };
-    Ok(Verdict::Robust(Box::new(Evidence {
-        mu,
-        sweep: s,
-        travel: budget,
-    })))
-}
-
-/// The smallest leak of [`LEAK_HZ`] whose bias travel is within `budget`, by bisection
-/// (the travel falls as the leak grows), or `None` when even the largest leak exceeds it.
-fn smallest_leak(
-    nominal: &Matrices,
-    gains: Gains,
-    budget: f64,
-) -> Result<Option<Gains>, DesignError> {
-    let within = |leak_hz: f64| -> Result<bool, DesignError> {
-        let g = Gains { leak_hz, ..gains };
-        let k = Controller::design(nominal, &g, Loops::BOTH)?;
-        Ok(bias_travel(nominal, &k).is_ok_and(|t| t.peak <= budget))
-    };
-    if !within(LEAK_HZ[LEAK_HZ.len() - 1])? {
-        return Ok(None);
-    }
-    let (mut lo, mut hi) = (0usize, LEAK_HZ.len() - 1); // hi meets the budget
-    if within(LEAK_HZ[0])? {
-        hi = 0;
-    }
-    while hi > lo + 1 {
-        let mid = (lo + hi) / 2;
-        if within(LEAK_HZ[mid])? {
-            hi = mid;
-        } else {
-            lo = mid;
+    let (mut evaluations, mut capped) = (0, false);
+    let mut best: Option<simplex::Maximum> = None;
+    for start in &STARTS {
+        let m = simplex::maximise(
+            &mut |u| problem.value(&gains_at(u), &screen),
+            &coordinates(start),
+            &settings,
+        );
+        evaluations += m.evaluations;
+        capped |= m.capped;
+        if best.as_ref().is_none_or(|b| m.value > b.value) {
+            best = Some(m);
         }
     }
-    Ok(Some(Gains {
-        leak_hz: LEAK_HZ[hi],
-        ..gains
-    }))
-}
-
-/// Every candidate of the grid that meets the travel budget, with its nominal margin, best
-/// first.
-fn ranked(
-    config: &Config,
-    nominal: &Matrices,
-    travel_limit: f64,
-) -> Result<Vec<(Gains, f64)>, DesignError> {
-    let mut out = Vec::new();
-    for &cancellation in &CANCELLATION {
-        for &position_hz in &POSITION_HZ {
-            for &acceleration_hz in &ACCELERATION_HZ {
-                let gains = Gains {
-                    position_hz,
-                    acceleration_hz,
-                    leak_hz: LEAK_HZ[0],
-                    cancellation,
-                };
-                let Some(gains) = smallest_leak(nominal, gains, 0.5 * travel_limit)? else {
-                    continue;
-                };
-                let k = Controller::design(nominal, &gains, Loops::BOTH)?;
-                let cl = ClosedLoop::new(nominal, &k);
-                let margin = nominal_margin(&cl, config);
-                if margin.is_finite() {
-                    out.push((gains, margin));
-                }
-            }
+    let mut best = best.expect("at least one start");
+    let mut rounds = 0;
+    // The best candidate that passed the full check.
+    let mut passed: Option<(Gains, FullCheck)> = None;
+    let (gains, full) = loop {
+        rounds += 1;
+        let gains = rounded(&gains_at(&best.x));
+        let full = full_check(&problem, config, &set, &all, &screen, &gains)?;
+        let meets = full.bounds.iter().all(|b| !b.violated());
+        if meets
+            && passed
+                .as_ref()
+                .is_none_or(|(_, p)| full.margin_db > p.margin_db)
+        {
+            passed = Some((gains, full.clone()));
         }
-    }
-    out.sort_by(|(a, ma), (b, mb)| {
-        let (ca, cb) = (ma.min(ENOUGH_MARGIN_DB), mb.min(ENOUGH_MARGIN_DB));
-        cb.total_cmp(&ca)
-            .then(a.acceleration_hz.total_cmp(&b.acceleration_hz))
-            .then(a.cancellation.total_cmp(&b.cancellation))
-            .then(mb.total_cmp(ma))
+        if (full.add.is_empty() && full.travel.is_empty()) || rounds >= MAX_ROUNDS {
+            break passed.unwrap_or((gains, full));
+        }
+        for i in &full.travel {
+            screen[*i].1.travel = true;
+        }
+        let added: Vec<Which> = full.add.iter().map(|(_, w)| *w).collect();
+        let values = full.add.iter().map(|(v, _)| v.clone()).collect();
+        screen.extend(points(config, &set, values)?.into_iter().zip(added));
+        let m = simplex::maximise(
+            &mut |u| problem.value(&gains_at(u), &screen),
+            &best.x,
+            &simplex::Settings {
+                step: 0.04,
+                ..settings
+            },
+        );
+        evaluations += m.evaluations;
+        capped |= m.capped;
+        best = m;
+    };
+    let controller = Controller::design(&nominal, &gains, Loops::BOTH)?;
+    let unbounded = super::travel::Travel {
+        peak: f64::INFINITY,
+        axis: 0,
+        at: f64::NAN,
+    };
+    let travel = travel(&nominal, &controller).unwrap_or(TravelBudget {
+        bias: unbounded,
+        base: unbounded,
     });
-    Ok(out)
+    let u = coordinates(&gains);
+    let active_bounds = BOUNDS
+        .iter()
+        .zip(&u)
+        .filter(|(_, u)| **u <= 0.01 || **u >= 0.99)
+        .map(|((name, ..), _)| *name)
+        .collect();
+    let cl = ClosedLoop::new(&nominal, &controller);
+    Ok(Design {
+        nominal_margin_db: nominal_margin(&cl, config),
+        margin_db: full.margin_db,
+        gains,
+        controller,
+        travel,
+        constraints: full.bounds,
+        active_bounds,
+        checked,
+        evaluations,
+        capped,
+        rounds,
+    })
 }
 
-/// The first robust candidate of `ranked` over `set`, with its evidence.
-fn first_robust(
+/// The full check of one candidate.
+#[derive(Clone)]
+struct FullCheck {
+    /// The smallest margin over the plants (dB, the report's grid).
+    margin_db: f64,
+    /// Each constraint checked, with its value.
+    bounds: Vec<Bound>,
+    /// Plants to join the screen, with what to check on them there: those that fail a
+    /// check, and the one of the smallest margin when it is below the screen's.
+    add: Vec<(Vec<f64>, Which)>,
+    /// Screen plants whose travel the search must check from now on.
+    travel: Vec<usize>,
+}
+
+/// At most this many failing plants join the screen per round.
+const ADD_PER_ROUND: usize = 4;
+
+/// The candidate `gains` on every plant of `all` (and the travel on the screen's plants),
+/// in order of cost: stability and the margin everywhere, then the other constraints
+/// everywhere, then mu; a stage that fails ends the check.
+fn full_check(
+    problem: &Problem<'_>,
     config: &Config,
-    nominal: &Matrices,
     set: &UncertaintySet,
-    ranked: &[(Gains, f64)],
-    travel_limit: f64,
-    limit: usize,
-) -> Result<Option<(Gains, f64, Box<Evidence>)>, DesignError> {
-    for (gains, margin) in ranked.iter().take(limit) {
-        if let Verdict::Robust(e) = assess(config, nominal, set, gains, travel_limit)? {
-            return Ok(Some((*gains, *margin, e)));
+    all: &[Point],
+    screen: &[(Point, Which)],
+    gains: &Gains,
+) -> Result<FullCheck, DesignError> {
+    let c = problem.constraints;
+    let k = Controller::design(problem.nominal, gains, Loops::BOTH)?;
+    // The report's grid: 20 per decade and the nominal loops' resonances, in the goal band.
+    let cl = ClosedLoop::new(problem.nominal, &k);
+    let mut modes = eigenvalues(&cl.a)
+        .map(|e| resonances(&e))
+        .unwrap_or_default();
+    modes.extend(
+        eigenvalues(&problem.nominal.a)
+            .map(|e| resonances(&e))
+            .unwrap_or_default(),
+    );
+    let [lo, hi] = super::assess::GOAL_BAND;
+    let grid: Vec<f64> = envelope_grid(&modes)
+        .into_iter()
+        .filter(|f| (lo - 1e-12..=hi + 1e-12).contains(f))
+        .collect();
+    // Each stage in parallel over the plants; `stop` ends a stage at its first failure
+    // (the plants not checked then count as passing: the candidate fails anyway).
+    let run = |plants: &mut dyn Iterator<Item = (&Point, Which)>,
+               grid: &[f64],
+               stop: bool|
+     -> Vec<Check> {
+        use core::sync::atomic::{AtomicBool, Ordering};
+        let failed = AtomicBool::new(false);
+        let plants: Vec<(&Point, Which)> = plants.collect();
+        plants
+            .par_iter()
+            .map(|(p, w)| {
+                if stop && failed.load(Ordering::Relaxed) {
+                    return Check::unchecked();
+                }
+                let check = check(p, &k, gains, c, &problem.sites, grid, *w, &NO_BACKOFF);
+                if check.violation(&NO_BACKOFF) > 0.0 {
+                    failed.store(true, Ordering::Relaxed);
+                }
+                check
+            })
+            .collect()
+    };
+    let mut out = FullCheck {
+        margin_db: f64::NEG_INFINITY,
+        bounds: Vec::new(),
+        add: Vec::new(),
+        travel: Vec::new(),
+    };
+    // Stage 1: stability and the margin.
+    let cheap = run(&mut all.iter().map(|p| (p, Which::default())), &grid, false);
+    let unstable: Vec<usize> = (0..cheap.len()).filter(|i| !cheap[*i].stable).collect();
+    out.bounds.push(Bound {
+        constraint: Constraint::Stability,
+        value: unstable.len() as f64,
+        limit: 0.0,
+    });
+    let constrained = Which {
+        constraints: true,
+        travel: false,
+    };
+    if !unstable.is_empty() {
+        out.add = unstable
+            .iter()
+            .take(ADD_PER_ROUND)
+            .map(|i| (all[*i].values.clone(), constrained))
+            .collect();
+        return Ok(out);
+    }
+    out.margin_db = cheap
+        .iter()
+        .map(|c| c.margin_db)
+        .fold(f64::INFINITY, f64::min);
+    let screen_margin = run(
+        &mut screen.iter().map(|(p, _)| (p, Which::default())),
+        &grid,
+        false,
+    )
+    .iter()
+    .map(|c| c.margin_db)
+    .fold(f64::INFINITY, f64::min);
+    if let Some((i, worst)) = cheap
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.margin_db.total_cmp(&b.1.margin_db))
+    {
+        if worst.margin_db < screen_margin - SCREEN_SLACK_DB {
+            out.add.push((all[i].values.clone(), Which::default()));
         }
     }
-    Ok(None)
-}
-
-/// Designs the default controller for `config` over the set of `ranges`.
-pub fn design(config: &Config, ranges: &Ranges) -> Result<Design, DesignError> {
-    let nominal = Matrices::from_reference(&Reference::new(config.clone())?);
-    let set = UncertaintySet::new(*ranges, config.umbilical_count(), config.module_count());
-    let ranked = ranked(config, &nominal, ranges.travel_limit)?;
-    if let Some((gains, margin, e)) = first_robust(
-        config,
-        &nominal,
-        &set,
-        &ranked,
-        ranges.travel_limit,
-        usize::MAX,
-    )? {
-        let Evidence { mu, sweep, travel } = *e;
-        return Ok(Design {
-            controller: Controller::design(&nominal, &gains, Loops::BOTH)?,
-            gains,
-            nominal_margin_db: margin,
-            travel,
-            mu,
-            sweep,
-            candidates: ranked.len(),
+    // Stage 2: the delay, the sampled loop and the unmodelled dynamics everywhere, the
+    // travel on the screen's plants.
+    let full = run(&mut all.iter().map(|p| (p, constrained)), &[], true);
+    let travel_only = Which {
+        constraints: false,
+        travel: true,
+    };
+    let travels = run(
+        &mut screen.iter().map(|(p, _)| (p, travel_only)),
+        &[],
+        false,
+    );
+    let mut failing: Vec<(f64, usize)> = full
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.violation(&NO_BACKOFF) > 0.0)
+        .map(|(i, c)| (c.violation(&NO_BACKOFF), i))
+        .collect();
+    failing.sort_by(|a, b| b.0.total_cmp(&a.0));
+    out.add.extend(
+        failing
+            .iter()
+            .take(ADD_PER_ROUND)
+            .map(|(_, i)| (all[*i].values.clone(), constrained)),
+    );
+    out.travel = travels
+        .iter()
+        .enumerate()
+        .filter(|(i, t)| t.travel_ratio > 1.0 && !screen[*i].1.travel)
+        .map(|(i, _)| i)
+        .collect();
+    let worst = |f: fn(&Check) -> f64| full.iter().map(f).fold(0.0, f64::max);
+    out.bounds.push(Bound {
+        constraint: Constraint::Travel,
+        value: travels.iter().map(|t| t.travel_ratio).fold(0.0, f64::max) * c.travel_limit,
+        limit: c.travel_limit,
+    });
+    if c.delay_margin > 0.0 {
+        // The value: the smallest delay margin of the screen's plants whose constraints the
+        // search checks (the nominal one and the loop gain's extremes among them, up to 4
+        // times the limit); below the limit when some plant of the set fails there.
+        let margins: Vec<f64> = screen
+            .par_iter()
+            .filter(|(_, w)| w.constraints)
+            .map(|(p, _)| {
+                let cl = ClosedLoop::new(&p.matrices, &k);
+                simultaneous_delay_margin(&cl, 4.0 * c.delay_margin)
+            })
+            .collect();
+        let smallest = margins.into_iter().fold(f64::INFINITY, f64::min);
+        let all_ok = full.iter().all(|x| x.delay_ok);
+        out.bounds.push(Bound {
+            constraint: Constraint::DelayMargin,
+            value: if all_ok {
+                smallest
+            } else {
+                smallest.min(0.999 * c.delay_margin)
+            },
+            limit: c.delay_margin,
         });
     }
-    // Infeasible: which ranges alone defeat the search, and how much of the set can be met.
-    const PROBE: usize = 4; // the best-ranked candidates tried per probe
-    let mut culprits = Vec::new();
-    let zero = ranges.scaled(0.0);
-    let alone: [(&str, Ranges); 5] = [
-        (
-            "the umbilical stiffness range",
-            Ranges {
-                stiffness: ranges.stiffness,
-                ..zero
-            },
-        ),
-        (
-            "the umbilical damping range",
-            Ranges {
-                damping: ranges.damping,
-                ..zero
-            },
-        ),
-        (
-            "the actuator gain range",
-            Ranges {
-                actuator_gain: ranges.actuator_gain,
-                ..zero
-            },
-        ),
-        (
-            "the mass range",
-            Ranges {
-                mass: ranges.mass,
-                ..zero
-            },
-        ),
-        (
-            "the centre-of-mass offset",
-            Ranges {
-                cm_offset: ranges.cm_offset,
-                ..zero
-            },
-        ),
-    ];
-    for (name, r) in alone {
-        let s = UncertaintySet::new(r, config.umbilical_count(), config.module_count());
-        if first_robust(config, &nominal, &s, &ranked, ranges.travel_limit, PROBE)?.is_none() {
-            culprits.push(String::from(name));
-        }
+    if c.sampling.is_some() {
+        out.bounds.push(Bound {
+            constraint: Constraint::Sampled,
+            value: worst(|x| x.sampled_modulus),
+            limit: 1.0,
+        });
     }
-    let (mut lo, mut hi) = (0.0, 1.0);
-    for _ in 0..5 {
-        let mid = 0.5 * (lo + hi);
-        let s = UncertaintySet::new(
-            ranges.scaled(mid),
-            config.umbilical_count(),
-            config.module_count(),
-        );
-        if first_robust(config, &nominal, &s, &ranked, ranges.travel_limit, PROBE)?.is_some() {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
+    if c.unmodelled.is_some() {
+        out.bounds.push(Bound {
+            constraint: Constraint::Unmodelled,
+            value: worst(|x| x.small_gain),
+            limit: 1.0,
+        });
     }
-    Err(DesignError::Infeasible {
-        culprits,
-        largest: lo,
-    })
+    if !failing.is_empty() || !out.travel.is_empty() {
+        return Ok(out);
+    }
+    // Stage 3: mu's upper bound (the dearest check, once everything else passes).
+    let lft = Lft::new(config, set, &k)?;
+    let reaches = match mu_reaches(&lft, &mu_grid(&lft)?, MU_LIMIT) {
+        Ok(r) => r,
+        Err(MuCurveError::Pole(_)) => true,
+        Err(e) => return Err(e.into()),
+    };
+    out.bounds.push(Bound {
+        constraint: Constraint::Mu,
+        value: if reaches { MU_LIMIT } else { 0.0 },
+        limit: MU_LIMIT,
+    });
+    Ok(out)
 }
