@@ -85,10 +85,23 @@ pub fn design_lines(d: &Design) -> Vec<String> {
                 .join(", ")
         }
     };
+    let unstable = d
+        .constraints
+        .iter()
+        .any(|b| b.constraint == Constraint::Stability && b.violated());
+    let reached = if unstable {
+        format!(
+            "no candidate keeps every plant of the set stable ({} plants checked; the other constraints are not checked then)",
+            d.checked
+        )
+    } else {
+        format!(
+            "smallest margin {:.2} dB to the goal over {} plants of the set",
+            d.margin_db, d.checked
+        )
+    };
     let mut out = vec![format!(
-        "design: smallest margin {:.2} dB to the goal over {} plants of the set (nominal {:.2} dB); {} evaluations in {} round{}{}",
-        d.margin_db,
-        d.checked,
+        "design: {reached} (nominal {:.2} dB); {} evaluations in {} round{}{}",
         d.nominal_margin_db,
         d.evaluations,
         d.rounds,
@@ -102,6 +115,9 @@ pub fn design_lines(d: &Design) -> Vec<String> {
     let shortfall: Vec<&Bound> = d.constraints.iter().filter(|b| b.violated()).collect();
     if !shortfall.is_empty() {
         out.push(format!("design misses: {}", list(shortfall)));
+    }
+    if unstable {
+        return out;
     }
     let binding: Vec<&Bound> = d
         .constraints
@@ -133,13 +149,29 @@ pub fn control_table(g: &Gains) -> String {
     )
 }
 
-/// The controller line, then the design's lines when glimit designed it.
+/// The controller line, then the design's lines when glimit designed it, then, for gains
+/// `[control]` gives, the constraints as that controller meets them.
 pub fn controller_lines(c: &Chosen) -> String {
     let mut out = controller_line(c);
     if let Some(d) = &c.design {
         for line in design_lines(d) {
             out.push('\n');
             out.push_str(&line);
+        }
+    }
+    if !matches!(c.source, Some(GainSource::Designed)) && !c.constraints.is_empty() {
+        let (missed, met): (Vec<&Bound>, Vec<&Bound>) =
+            c.constraints.iter().partition(|b| b.violated());
+        let list = |b: Vec<&Bound>| b.into_iter().map(bound_text).collect::<Vec<_>>().join(", ");
+        out.push_str("\nconstraints of the controller used (the design's, checked on the set):");
+        if !missed.is_empty() {
+            out.push_str(&format!(" MISSES {}", list(missed)));
+            if !met.is_empty() {
+                out.push(';');
+            }
+        }
+        if !met.is_empty() {
+            out.push_str(&format!(" meets {}", list(met)));
         }
     }
     out
@@ -195,7 +227,7 @@ pub fn verdict_line(v: &Verdict, worst: Option<&GoalMargin>) -> String {
             value,
             limit,
         } => format!(
-            "verdict: misses the goal (the design misses its {} constraint: {})",
+            "verdict: misses the goal (the controller misses the {} constraint: {})",
             constraint.name(),
             bound_text(&Bound {
                 constraint,

@@ -236,14 +236,12 @@ enum Expected {
     /// Every command exits 0; `report`, `freq` and `robust` reach this verdict (the start of
     /// the summary's `verdict: ` line after those words).
     Verdict(&'static str),
-    /// `model` exits 0 and every analysis command exits 2 with this in its error; with
-    /// `design`, the error is the controller design's, so `simulate --case 1` (loops open, no
-    /// design) exits 0.
+    /// `model` exits 0 and every analysis command exits 2 with this in its error (the design
+    /// never stops an analysis: it returns its best candidate, and the verdict says which
+    /// constraint it misses).
     Error {
         /// A fragment of the error line.
         error: &'static str,
-        /// Whether the design is what fails.
-        design: bool,
     },
 }
 
@@ -251,30 +249,34 @@ enum Expected {
 fn expected(stem: &str) -> Expected {
     const UNSTABLE: &str = "misses the goal (the nominal closed loop is unstable";
     const MISSES: &str = "misses the goal (the nominal closed loop misses by";
+    // The transmissibility meets the goal, a declared constraint does not: the 1 kHz loop's
+    // travel (no cancellation, so the bias is held by the centring loop alone), the 100 Hz
+    // loop's delay margin.
+    const CONSTRAINT: &str = "misses the goal (the controller misses the";
     match stem {
         "acceleration_hz-1e-6"
         | "cancellation-1e3"
         | "leak_hz-1e3"
         | "position_hz-1e3"
         | "unstable-loop" => Expected::Verdict(UNSTABLE),
-        "acceleration-100hz" | "cancellation-0" | "damping-only" | "leak_hz-1e-6"
-        | "no-umbilicals" | "position_hz-1e-6" | "zero-umbilical" => Expected::Verdict(MISSES),
-        "acceleration_hz-1e3" => Expected::Verdict("meets the goal robustly"),
+        // The design, with umbilicals 5 times negative (the platform pushed away from
+        // centre), misses mu's limit and the nominal curve misses the goal by 0.1 dB.
+        "cancellation-0" | "leak_hz-1e-6" | "position_hz-1e-6" | "negative-stiffness" => {
+            Expected::Verdict(MISSES)
+        }
+        "acceleration_hz-1e3" | "acceleration-100hz" => Expected::Verdict(CONSTRAINT),
+        // With no stiffness to cancel or to isolate against, the design meets the goal.
+        "damping-only" | "no-umbilicals" | "zero-umbilical" => {
+            Expected::Verdict("meets the goal robustly")
+        }
         "near-colocated" => Expected::Error {
             error: "module[1].azimuth_deg: the position sensors cannot see the platform's rotation about x (theta_x)",
-            design: false,
-        },
-        "negative-stiffness" => Expected::Error {
-            error: "no controller of the search grid is robustly stable over the declared set",
-            design: true,
         },
         "one-module" => Expected::Error {
             error: "1 module gives 2 actuator inputs, fewer than the 6 DOF",
-            design: false,
         },
         "two-modules" => Expected::Error {
             error: "2 modules give 4 actuator inputs, fewer than the 6 DOF",
-            design: false,
         },
         _ => panic!("corpus spec {stem} has no expected outcome"),
     }
@@ -285,7 +287,6 @@ fn expected(stem: &str) -> Expected {
 fn outcome_as_expected(args: &[String], out: &Output) -> Result<(), String> {
     let stem = Path::new(&args[1]).file_stem().unwrap().to_string_lossy();
     let command = args[0].as_str();
-    let case_1 = command == "simulate" && args.iter().any(|a| a == "1");
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     let code = out.status.code();
@@ -296,9 +297,7 @@ fn outcome_as_expected(args: &[String], out: &Output) -> Result<(), String> {
         ))
     };
     match (expected(&stem), command) {
-        (_, "model") | (Expected::Error { design: true, .. }, "simulate")
-            if case_1 || command == "model" =>
-        {
+        (_, "model") => {
             if code != Some(0) {
                 return wrong("exit 0");
             }
@@ -338,16 +337,10 @@ fn every_corpus_spec_has_an_expected_outcome_and_each_kind_occurs() {
             .iter()
             .any(|e| matches!(e, Expected::Verdict(v) if v.starts_with("misses")))
     );
-    assert!(
-        outcomes
-            .iter()
-            .any(|e| matches!(e, Expected::Error { design: true, .. }))
-    );
-    assert!(
-        outcomes
-            .iter()
-            .any(|e| matches!(e, Expected::Error { design: false, .. }))
-    );
+    assert!(outcomes.iter().any(
+        |e| matches!(e, Expected::Verdict(v) if v.starts_with("misses the goal (the controller"))
+    ));
+    assert!(outcomes.iter().any(|e| matches!(e, Expected::Error { .. })));
 }
 
 #[test]
@@ -370,7 +363,7 @@ fn the_corpus_check_fails_a_clean_error_where_a_verdict_is_expected_and_the_reve
     assert!(outcome_as_expected(&run, &output(2, "", error)).is_ok());
     assert!(outcome_as_expected(&run, &output(0, verdict, "")).is_err());
     assert!(outcome_as_expected(&args("model", "one-module"), &output(0, "", "")).is_ok());
-    // The design's error leaves case 1 (no design) running.
+    // A spec with a verdict runs every case.
     let mut case_1 = args("simulate", "negative-stiffness");
     case_1.extend(["--case".to_string(), "1".to_string()]);
     assert!(outcome_as_expected(&case_1, &output(0, "case 1: linear vs nonlinear", "")).is_ok());

@@ -75,7 +75,7 @@ fn verdict_words(verdict: &Verdict) -> &'static str {
         Verdict::MeetsRobustly { .. } => "verdict: meets the goal robustly",
         Verdict::MeetsNominally { .. } => "verdict: meets the goal nominally, not robustly",
         Verdict::Misses { .. } => "verdict: misses the goal (the nominal closed loop",
-        Verdict::MissesConstraint { .. } => "verdict: misses the goal (the design misses its",
+        Verdict::MissesConstraint { .. } => "verdict: misses the goal (the controller misses the",
     }
 }
 
@@ -218,17 +218,30 @@ fn the_controller_json_rebuilds_the_loop() {
 
 #[test]
 #[ignore = "slow tier (the design search over the set through the binary): cargo test --workspace -- --ignored"]
-fn a_set_no_controller_can_meet_is_a_clear_error() {
-    // An actuator that may deliver nothing at all: no controller survives a dead module.
+fn a_set_no_controller_can_meet_gives_the_best_candidate_and_a_verdict_that_misses() {
+    // An actuator that may deliver nothing at all: no controller survives a dead module. The
+    // design returns its best candidate and says what it misses; the analysis runs (exit 0)
+    // and its verdict misses the goal.
     let path = spec_with("dead", "\n[robustness]\nactuator_gain = [0.0, 1.0]\n");
     let out = glimit(&["robust", path.to_str().unwrap(), "--draws", "10"]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = |start: &str| text.lines().find(|l| l.starts_with(start)).unwrap_or("");
     assert!(
-        err.contains("no controller of the search grid is robustly stable")
-            && err.contains("the actuator gain range alone makes it impossible")
-            && err.contains("the largest set that can be met is"),
-        "{err}"
+        line("design misses: ").starts_with("design misses: robust stability ("),
+        "{text}"
+    );
+    assert!(
+        line("design: ").contains("no candidate keeps every plant of the set stable"),
+        "{text}"
+    );
+    assert!(
+        line("robust stability: ").starts_with("robust stability: NOT ROBUST"),
+        "{text}"
+    );
+    assert!(
+        line("verdict: ").starts_with("verdict: misses the goal"),
+        "{text}"
     );
     std::fs::remove_file(path).ok();
 }

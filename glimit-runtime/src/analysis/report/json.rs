@@ -12,6 +12,7 @@ use super::{
     Settling, Warning,
 };
 use crate::analysis::modes::Mode;
+use crate::analysis::robust::design::Bound;
 use crate::analysis::robust::{Design, Points, Verdict};
 use crate::analysis::stability::Stability;
 use crate::spec::GainSource;
@@ -47,6 +48,7 @@ fn controller(c: &Chosen) -> Value {
         "cancellation": num(g.cancellation),
         "source": source,
         "design": c.design.as_ref().map_or(Value::Null, design),
+        "constraints": bounds(&c.constraints),
     })
 }
 
@@ -103,10 +105,8 @@ fn verdict(v: &Verdict) -> Value {
     }
 }
 
-fn design(d: &Design) -> Value {
-    let bounds: Vec<Value> = d
-        .constraints
-        .iter()
+fn bounds(list: &[Bound]) -> Vec<Value> {
+    list.iter()
         .map(|b| {
             json!({
                 "constraint": b.constraint.key(),
@@ -116,7 +116,11 @@ fn design(d: &Design) -> Value {
                 "violated": b.violated(),
             })
         })
-        .collect();
+        .collect()
+}
+
+fn design(d: &Design) -> Value {
+    let bounds = bounds(&d.constraints);
     json!({
         "margin_db": num(d.margin_db),
         "nominal_margin_db": num(d.nominal_margin_db),

@@ -39,6 +39,7 @@ pub use warnings::{CONDITION_WARNING, Warning, model_warnings, spec_warnings, wa
 use crate::analysis::cases::{Case, RunError, run};
 use crate::analysis::control::Gains;
 use crate::analysis::modes::{Mode, ModesError};
+use crate::analysis::robust::design::{Bound, constraints_of};
 use crate::analysis::robust::{
     AssessStage, Design, DesignError, UncertaintySet, Verdict, assess_observed,
 };
@@ -136,6 +137,10 @@ pub struct Chosen {
     /// The design the gains come from, with what it met and what held it back (`None` when
     /// `[control]` gives every gain).
     pub design: Option<Design>,
+    /// The design's constraints as the controller actually used meets them (the design's
+    /// own for a designed controller; checked apart for `[control]`'s gains, robust
+    /// stability and mu left to the assessment); empty for `simulate`, which judges none.
+    pub constraints: Vec<Bound>,
 }
 
 /// Why a report cannot be computed at all (a part that fails on its own, such as the
@@ -212,13 +217,20 @@ impl Report {
                 gains: Gains::default(),
                 source: None,
                 design: None,
+                constraints: Vec::new(),
             }
         } else {
             let c = spec.controller(config, &ranges)?;
+            let constraints = match (&c.source, &c.design) {
+                (GainSource::Designed, Some(d)) => d.constraints.clone(),
+                _ if matches!(parts, Parts::Case(_)) => Vec::new(),
+                _ => constraints_of(config, &ranges, &spec.constraints(&ranges), &c.gains)?,
+            };
             Chosen {
                 gains: c.gains,
                 source: Some(c.source),
                 design: c.design,
+                constraints,
             }
         };
         let matrices = Matrices::from_reference(reference);
@@ -265,18 +277,19 @@ impl Report {
             &mut |s| progress(Stage::Robustness(s)),
         )?;
         let mut robustness = Robustness::new(a, &report.matrices);
-        // A design that misses a declared constraint misses the goal, whatever the
-        // transmissibility says: the constraint is part of what was asked.
-        if let (Some(GainSource::Designed), Some(d)) =
-            (&report.controller.source, &report.controller.design)
+        // A controller that misses a declared constraint misses the goal, however the
+        // transmissibility meets it: the constraint is part of what was asked. (A goal the
+        // transmissibility misses stays the verdict.)
+        if matches!(
+            robustness.verdict,
+            Verdict::MeetsRobustly { .. } | Verdict::MeetsNominally { .. }
+        ) && let Some(b) = report.controller.constraints.iter().find(|b| b.violated())
         {
-            if let Some(b) = d.shortfall().first() {
-                robustness.verdict = Verdict::MissesConstraint {
-                    constraint: b.constraint,
-                    value: b.value,
-                    limit: b.limit,
-                };
-            }
+            robustness.verdict = Verdict::MissesConstraint {
+                constraint: b.constraint,
+                value: b.value,
+                limit: b.limit,
+            };
         }
         if parts == Parts::Report {
             progress(Stage::Residual);

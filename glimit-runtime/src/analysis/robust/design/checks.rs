@@ -142,17 +142,32 @@ pub(super) struct Which {
     pub travel: bool,
 }
 
+/// What every check of one stage shares.
+pub(super) struct Context<'a> {
+    /// The constraints.
+    pub constraints: &'a Constraints,
+    /// The sites of the transmissibility.
+    pub sites: &'a [Site],
+    /// The margin's frequencies (empty: no margin).
+    pub grid: &'a [f64],
+    /// The limits' back-off.
+    pub backoff: &'a Backoff,
+}
+
 /// Checks `k` (with `gains`) on `p`.
 pub(super) fn check(
     p: &Point,
     k: &Controller,
     gains: &Gains,
-    constraints: &Constraints,
-    sites: &[Site],
-    grid: &[f64],
+    at: &Context<'_>,
     which: Which,
-    backoff: &Backoff,
 ) -> Check {
+    let Context {
+        constraints,
+        sites,
+        grid,
+        backoff,
+    } = *at;
     let cl = ClosedLoop::new(&p.matrices, k);
     let stable = eigenvalues(&cl.a).is_ok_and(|e| Stability::of(&e).is_stable());
     let mut out = Check {

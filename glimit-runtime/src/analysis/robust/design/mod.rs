@@ -34,7 +34,7 @@ use alloc::vec::Vec;
 
 use rayon::prelude::*;
 
-use self::checks::{Check, NO_BACKOFF, Point, SEARCH_BACKOFF, Which, check};
+use self::checks::{Check, Context, NO_BACKOFF, Point, SEARCH_BACKOFF, Which, check};
 use super::lft::{Lft, LftError};
 use super::set::{Ranges, UncertaintySet};
 use super::sweep::{SweepError, monte_carlo, vertices};
@@ -490,16 +490,13 @@ impl Problem<'_> {
         let checks: Vec<Check> = screen
             .par_iter()
             .map(|(p, which)| {
-                check(
-                    p,
-                    &k,
-                    gains,
-                    self.constraints,
-                    &self.sites,
-                    &self.grid,
-                    *which,
-                    &SEARCH_BACKOFF,
-                )
+                let at = Context {
+                    constraints: self.constraints,
+                    sites: &self.sites,
+                    grid: &self.grid,
+                    backoff: &SEARCH_BACKOFF,
+                };
+                check(p, &k, gains, &at, *which)
             })
             .collect();
         let violation: f64 = checks.iter().map(|c| c.violation(&SEARCH_BACKOFF)).sum();
@@ -511,6 +508,53 @@ impl Problem<'_> {
             .map(|c| c.margin_db)
             .fold(f64::INFINITY, f64::min)
     }
+}
+
+/// The screen's plants (with what the search checks on each) and the full check's: every
+/// vertex, or [`DESIGN_DRAWS`] seeded draws beyond 2^12.
+#[allow(clippy::type_complexity)]
+fn plants(
+    config: &Config,
+    set: &UncertaintySet,
+) -> Result<(Vec<(Point, Which)>, Vec<Point>), DesignError> {
+    let (values, which): (Vec<_>, Vec<_>) = screen_values(set).into_iter().unzip();
+    let screen = points(config, set, values)?
+        .into_iter()
+        .zip(which)
+        .collect();
+    let all = match vertices(set) {
+        Some(v) => points(config, set, v)?,
+        None => points(config, set, monte_carlo(set, DESIGN_DRAWS, DESIGN_SEED))?,
+    };
+    Ok((screen, all))
+}
+
+/// The design's constraints checked for any controller (`[control]`'s, or a design with
+/// gains overridden): the travel, the delay margin, the sampled loop and the unmodelled
+/// dynamics, each as [`design`]'s full check finds it on the set's plants. Robust stability
+/// and mu are the assessment's (not repeated here); when some plant of the set is unstable,
+/// the other checks are not made and the list is empty.
+pub fn constraints_of(
+    config: &Config,
+    ranges: &Ranges,
+    constraints: &Constraints,
+    gains: &Gains,
+) -> Result<Vec<Bound>, DesignError> {
+    let nominal = Matrices::from_reference(&Reference::new(config.clone())?);
+    let set = UncertaintySet::new(*ranges, config.umbilical_count(), config.module_count());
+    let problem = Problem {
+        nominal: &nominal,
+        constraints,
+        sites: sites(config),
+        grid: Vec::new(),
+    };
+    let (screen, all) = plants(config, &set)?;
+    let full = full_check(&problem, config, &set, &all, &screen, gains, false)?;
+    Ok(full
+        .bounds
+        .into_iter()
+        .filter(|b| !matches!(b.constraint, Constraint::Stability | Constraint::Mu))
+        .collect())
 }
 
 /// Designs the default controller for `config` over the set of `ranges` under
@@ -530,21 +574,8 @@ pub fn design(
         sites: sites(config),
         grid: log_grid(1e-2, 1e1, SEARCH_PER_DECADE),
     };
-    let (values, which): (Vec<_>, Vec<_>) = screen_values(&set).into_iter().unzip();
-    let mut screen: Vec<(Point, Which)> = points(config, &set, values)?
-        .into_iter()
-        .zip(which)
-        .collect();
-    let (all, checked) = match vertices(&set) {
-        Some(v) => {
-            let n = v.len();
-            (points(config, &set, v)?, n)
-        }
-        None => (
-            points(config, &set, monte_carlo(&set, DESIGN_DRAWS, DESIGN_SEED))?,
-            DESIGN_DRAWS,
-        ),
-    };
+    let (mut screen, all) = plants(config, &set)?;
+    let checked = all.len();
     let settings = simplex::Settings {
         step: 0.08,
         max_evaluations: MAX_EVALUATIONS,
@@ -572,7 +603,7 @@ pub fn design(
     let (gains, full) = loop {
         rounds += 1;
         let gains = rounded(&gains_at(&best.x));
-        let full = full_check(&problem, config, &set, &all, &screen, &gains)?;
+        let full = full_check(&problem, config, &set, &all, &screen, &gains, true)?;
         let meets = full.bounds.iter().all(|b| !b.violated());
         if meets
             && passed
@@ -654,7 +685,7 @@ const ADD_PER_ROUND: usize = 4;
 
 /// The candidate `gains` on every plant of `all` (and the travel on the screen's plants),
 /// in order of cost: stability and the margin everywhere, then the other constraints
-/// everywhere, then mu; a stage that fails ends the check.
+/// everywhere, then mu (`with_mu`); a stage that fails ends the check.
 fn full_check(
     problem: &Problem<'_>,
     config: &Config,
@@ -662,6 +693,7 @@ fn full_check(
     all: &[Point],
     screen: &[(Point, Which)],
     gains: &Gains,
+    with_mu: bool,
 ) -> Result<FullCheck, DesignError> {
     let c = problem.constraints;
     let k = Controller::design(problem.nominal, gains, Loops::BOTH)?;
@@ -695,7 +727,13 @@ fn full_check(
                 if stop && failed.load(Ordering::Relaxed) {
                     return Check::unchecked();
                 }
-                let check = check(p, &k, gains, c, &problem.sites, grid, *w, &NO_BACKOFF);
+                let at = Context {
+                    constraints: c,
+                    sites: &problem.sites,
+                    grid,
+                    backoff: &NO_BACKOFF,
+                };
+                let check = check(p, &k, gains, &at, *w);
                 if check.violation(&NO_BACKOFF) > 0.0 {
                     failed.store(true, Ordering::Relaxed);
                 }
@@ -745,10 +783,9 @@ fn full_check(
         .iter()
         .enumerate()
         .min_by(|a, b| a.1.margin_db.total_cmp(&b.1.margin_db))
+        && worst.margin_db < screen_margin - SCREEN_SLACK_DB
     {
-        if worst.margin_db < screen_margin - SCREEN_SLACK_DB {
-            out.add.push((all[i].values.clone(), Which::default()));
-        }
+        out.add.push((all[i].values.clone(), Which::default()));
     }
     // Stage 2: the delay, the sampled loop and the unmodelled dynamics everywhere, the
     // travel on the screen's plants.
@@ -825,7 +862,7 @@ fn full_check(
             limit: 1.0,
         });
     }
-    if !failing.is_empty() || !out.travel.is_empty() {
+    if !failing.is_empty() || !out.travel.is_empty() || !with_mu {
         return Ok(out);
     }
     // Stage 3: mu's upper bound (the dearest check, once everything else passes).
