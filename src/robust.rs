@@ -37,6 +37,15 @@ pub fn controller_line(c: &Chosen) -> String {
     }
 }
 
+/// A length: `9.61 mm`, or `0.85 um` below 0.1 mm.
+fn length_text(m: f64) -> String {
+    if m.abs() >= 1e-4 || m == 0.0 || !m.is_finite() {
+        format!("{:.2} mm", m * 1e3)
+    } else {
+        format!("{:.2} um", m * 1e6)
+    }
+}
+
 /// A design constraint with its value and limit: `travel 9.60 mm (limit 10.00 mm)`.
 pub fn bound_text(b: &Bound) -> String {
     match b.constraint {
@@ -51,9 +60,9 @@ pub fn bound_text(b: &Bound) -> String {
             b.limit
         ),
         Constraint::Travel => format!(
-            "travel {:.2} mm (limit {:.2} mm)",
-            b.value * 1e3,
-            b.limit * 1e3
+            "travel {} (limit {})",
+            length_text(b.value),
+            length_text(b.limit)
         ),
         Constraint::DelayMargin => format!(
             "delay margin {:.2} ms, every actuator at once (at least {:.2} ms)",

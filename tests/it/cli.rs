@@ -299,7 +299,8 @@ fn report_writes_every_file_and_a_summary() {
     let said = match kind {
         "meets_robustly" => "verdict: meets the goal robustly",
         "meets_nominally" => "verdict: meets the goal nominally",
-        "misses" => "verdict: misses the goal",
+        "misses" => "verdict: misses the goal (the nominal closed loop",
+        "misses_constraint" => "verdict: misses the goal (the controller misses the",
         other => panic!("{other}"),
     };
     assert!(line.starts_with(said), "{kind}: {line}");

@@ -163,24 +163,34 @@ fn a_travel_limit_no_controller_meets_gives_the_best_candidate_and_misses_the_go
         "{:?}",
         r.verdict
     );
-    // 0.1 mm: no controller of the family holds a 1 micro-g bias there. The design still
-    // returns its best candidate, says what it misses and by how much, and the verdict
-    // misses the goal for that reason.
-    let tight = one_point("travel_limit = 0.0001\n");
+    // 1 micrometre: no controller of the family holds a 1 micro-g bias there (it would need a
+    // centring loop of about 0.5 Hz, above the search box's 0.1 Hz). The design still returns
+    // its best candidate, says what it misses and by how much, and the verdict misses the
+    // goal.
+    let tight = one_point("travel_limit = 0.000001\n");
     let d = tight.controller.design.as_ref().unwrap();
     let missed = d.shortfall();
     let travel = missed
         .iter()
         .find(|b| b.constraint == Constraint::Travel)
         .unwrap_or_else(|| panic!("{missed:?}"));
-    assert!(travel.value > 1e-4 && travel.limit == 1e-4, "{travel:?}");
+    assert!(travel.value > 1e-6 && travel.limit == 1e-6, "{travel:?}");
+    assert!(
+        d.active_bounds.contains(&"position_hz"),
+        "{:?}",
+        d.active_bounds
+    );
     let r = tight.robustness.as_ref().unwrap();
     // The assessment's own travel, computed apart from the design, exceeds the limit too.
-    assert!(r.travel.as_ref().unwrap().bias > 1e-4);
+    assert!(r.travel.as_ref().unwrap().bias > 1e-6);
+    // The verdict misses the goal: for the constraint when the curves meet it, else (as here:
+    // the candidate that comes closest to the travel limit has given up isolation) for the
+    // goal itself.
     match r.verdict {
         Verdict::MissesConstraint {
             constraint, limit, ..
         } => assert_eq!((constraint, limit), (missed[0].constraint, missed[0].limit)),
+        Verdict::Misses { by_db, .. } => assert!(by_db > 0.0),
         v => panic!("{v:?}"),
     }
 }

@@ -331,9 +331,18 @@ fn only_the_sampling_keys_leave_the_design_running() {
         stdout.contains("controller (designed by glimit, robust over the set): "),
         "{stdout}"
     );
+    // The design keeps the loop stable at 500 Hz with its delay and lag (a constraint), and
+    // the sampled line is prewarped at the designed acceleration bandwidth.
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let f_a = json["controller"]["acceleration_hz"].as_f64().unwrap();
+    assert_eq!(json["controller"]["source"], "designed");
     let s = line(&stdout, "sampled loop: ");
     assert!(
-        s.starts_with("sampled loop: 500 Hz, 2 samples of delay, actuator lag 300 Hz, Tustin prewarped at 8 Hz: "),
+        s.starts_with(&format!(
+            "sampled loop: 500 Hz, 2 samples of delay, actuator lag 300 Hz, Tustin prewarped at {} Hz: STABLE",
+            f_a.min(125.0)
+        )),
         "{s}"
     );
     // freq leaves the rate search and the residual to the report.

@@ -1,11 +1,15 @@
-//! The reference spec's design point, shared by the noise and sampled-data tests.
+//! A robust controller of the reference spec, shared by the noise, sampled-data and report
+//! tests as given `[control]` gains (they are not about the design, so they do not run it).
 
 use std::path::Path;
 
 use glimit::analysis::control::{Controller, Gains, Loops};
 use glimit::{Config, Matrices, Reference};
 
-/// The design point of `specs/glimit.toml` (what `glimit report` designs for it).
+/// A robust controller of `specs/glimit.toml`: the design point of the earlier grid search
+/// (an 8 Hz acceleration loop, robustly stable over the default set, 1.4 dB short of the goal
+/// at 0.01 Hz). Today's design is faster (`glimit design specs/glimit.toml`); these tests'
+/// numbers were derived for this one, and what they check does not depend on which.
 pub fn designed() -> Gains {
     Gains {
         position_hz: 0.008,

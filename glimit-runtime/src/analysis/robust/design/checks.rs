@@ -84,11 +84,13 @@ impl Check {
         if self.sampled_modulus >= 1.0 {
             v += 1.0 + 100.0 * (self.sampled_modulus - 1.0);
         }
+        // In logarithms: however far a candidate is from a limit, a step towards it counts
+        // (a 14 mm travel against a 0.1 mm limit is still better at 7 mm).
         if self.small_gain >= backoff.small_gain {
-            v += 1.0 + (self.small_gain - backoff.small_gain).min(10.0);
+            v += 1.0 + libm::log(self.small_gain / backoff.small_gain).min(100.0);
         }
         if self.travel_ratio > backoff.travel {
-            v += (self.travel_ratio - backoff.travel).min(10.0);
+            v += libm::log(self.travel_ratio / backoff.travel).min(100.0);
         }
         v
     }
