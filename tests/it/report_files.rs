@@ -313,8 +313,14 @@ fn residual_and_sampled_csvs_have_units_and_are_listed_as_written() {
         summary.contains("\nsampled loop: 2000 Hz, 1 sample of delay"),
         "{summary}"
     );
+    // Prewarped at the designed acceleration bandwidth (report.json's), and stable: the
+    // design keeps the sampled loop stable at the spec's rate.
+    let json: serde_json::Value = serde_json::from_str(&read("report.json")).unwrap();
+    let f_a = json["controller"]["acceleration_hz"].as_f64().unwrap();
     assert!(
-        summary.contains("Tustin prewarped at 8 Hz: STABLE (largest |z| "),
+        summary.contains(&format!(
+            "Tustin prewarped at {f_a} Hz: STABLE (largest |z| "
+        )),
         "{summary}"
     );
     // The assumed noise figures are marked as such (the override's are not: noise_report).

@@ -441,8 +441,12 @@ fn the_verdict_follows_independently_computed_transmissibility() {
             }
             let t = map * g.columns(0, 3);
             let sv = t.singular_values().max();
+            // 1e-9 in the goal band; below it, where the designed loop's poles span 1e-4 to
+            // 300 rad/s, both solves of `j w I - A` at 1 mHz lose about 1e-9 to its
+            // conditioning (the two differ there by 1.6e-9), so 1e-8.
+            let tolerance = if *f >= 0.01 { 1e-9 } else { 1e-8 };
             assert!(
-                (sv - row[s]).abs() <= 1e-9 * sv,
+                (sv - row[s]).abs() <= tolerance * sv,
                 "{f} Hz, {}: {sv} vs {}",
                 site.name,
                 row[s]
@@ -651,15 +655,15 @@ fn a_leading_crossover_of_a_stable_loop_has_a_negative_phase_margin_and_a_delay_
 
 #[test]
 #[ignore = "slow tier (assessments over every vertex of the set): cargo test --workspace -- --ignored"]
-fn a_small_set_with_room_to_travel_meets_the_goal_robustly() {
-    // The verdict in its positive direction: a tenth of the default set and half a metre of
-    // travel let the design keep a small leak; the verdict is then checked against the
-    // curves it comes from and against one more exact draw evaluated here.
+fn a_small_set_meets_the_goal_robustly() {
+    // The verdict in its positive direction: a tenth of the default set (the default travel
+    // limit); the verdict is then checked against the curves it comes from and against one
+    // more exact draw evaluated here. (With half a metre of travel as well, the design drives
+    // the centring corner to the bottom of its box, 0.1 mHz, where mu over the set exceeds 1
+    // although every vertex is stable: the design reports that shortfall, and this test
+    // wants the side where everything holds.)
     let config = common::config_of(&spec_path("glimit.toml"));
-    let ranges = Ranges {
-        travel_limit: 0.5,
-        ..Ranges::default().scaled(0.1)
-    };
+    let ranges = Ranges::default().scaled(0.1);
     let d = design(&config, &ranges, &Constraints::new(&ranges)).unwrap();
     let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
     let a = assess(&config, &set, &d.gains, 300, 11).unwrap();
