@@ -25,6 +25,11 @@ pub fn gains_text(g: &Gains) -> String {
 pub fn controller_line(c: &Chosen) -> String {
     let g = gains_text(&c.gains);
     match &c.source {
+        Some(GainSource::Designed)
+            if c.design.as_ref().is_some_and(|d| !d.shortfall().is_empty()) =>
+        {
+            format!("controller (designed by glimit, missing some of its constraints, below): {g}")
+        }
         Some(GainSource::Designed) => {
             format!("controller (designed by glimit, robust over the set): {g}")
         }
@@ -49,16 +54,17 @@ fn length_text(m: f64) -> String {
 /// A design constraint with its value and limit: `travel 9.60 mm (limit 10.00 mm)`.
 pub fn bound_text(b: &Bound) -> String {
     match b.constraint {
+        Constraint::Stability if b.value == 0.0 => String::from("every plant checked stable"),
         Constraint::Stability => format!(
-            "robust stability ({} unstable plant{})",
+            "stability ({} plant{} checked unstable)",
             b.value,
             if b.value == 1.0 { "" } else { "s" }
         ),
-        Constraint::Mu => format!(
-            "mu {} {:.2}",
-            if b.violated() { "reaches" } else { "below" },
+        Constraint::Mu if b.violated() => format!(
+            "mu's upper bound reaches {:.2} (the design's limit) on its grid",
             b.limit
         ),
+        Constraint::Mu => format!("mu's upper bound below {:.2} on its grid", b.limit),
         Constraint::Travel => format!(
             "travel {} (limit {})",
             length_text(b.value),

@@ -228,7 +228,7 @@ fn a_set_no_controller_can_meet_gives_the_best_candidate_and_a_verdict_that_miss
     let text = String::from_utf8_lossy(&out.stdout);
     let line = |start: &str| text.lines().find(|l| l.starts_with(start)).unwrap_or("");
     assert!(
-        line("design misses: ").starts_with("design misses: robust stability ("),
+        line("design misses: ").starts_with("design misses: stability ("),
         "{text}"
     );
     assert!(
