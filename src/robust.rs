@@ -115,9 +115,14 @@ pub fn design_lines(d: &Design) -> Vec<String> {
             d.margin_db, d.checked
         )
     };
+    // The nominal loop of a candidate that keeps nothing stable has no margin (-inf).
+    let nominal = if d.nominal_margin_db.is_finite() {
+        format!("nominal {:.2} dB", d.nominal_margin_db)
+    } else {
+        String::from("the nominal loop has no margin: unstable or a pole on the axis")
+    };
     let mut out = vec![format!(
-        "design: {reached} (nominal {:.2} dB); {} evaluations in {} round{}{}",
-        d.nominal_margin_db,
+        "design: {reached} ({nominal}); {} evaluations in {} round{}{}",
         d.evaluations,
         d.rounds,
         if d.rounds == 1 { "" } else { "s" },

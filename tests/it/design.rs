@@ -196,6 +196,54 @@ fn a_travel_limit_no_controller_meets_gives_the_best_candidate_and_misses_the_go
 }
 
 #[test]
+fn given_gains_are_judged_against_the_constraints_on_both_sides() {
+    // [control]'s gains are not designed, but checked against the same constraints: the
+    // 34 Hz loop meets them (the verdict is the goal's); a 100 Hz loop's delay margin, which
+    // the Pade check finds below 5 ms here (independently of the report), misses the goal.
+    let table = |f_a: f64| {
+        let g = fast();
+        format!(
+            "[control]\nposition_hz = {}\nacceleration_hz = {f_a}\nleak_hz = {}\ncancellation = {}\n",
+            g.position_hz, g.leak_hz, g.cancellation
+        )
+    };
+    let ok = one_point(&table(34.0));
+    assert_eq!(ok.controller.source, Some(GainSource::Spec));
+    assert!(!ok.controller.constraints.is_empty());
+    assert!(ok.controller.constraints.iter().all(|b| !b.violated()));
+    assert!(matches!(
+        ok.robustness.as_ref().unwrap().verdict,
+        Verdict::MeetsRobustly { .. }
+    ));
+    let m = reference_matrices();
+    let fast_100 = Gains {
+        acceleration_hz: 100.0,
+        ..fast()
+    };
+    let k = Controller::design(&m, &fast_100, Loops::BOTH).unwrap();
+    assert!(simultaneous_delay_margin(&ClosedLoop::new(&m, &k), 0.05) < 5e-3);
+    let tight = one_point(&table(100.0));
+    let delay = tight
+        .controller
+        .constraints
+        .iter()
+        .find(|b| b.constraint == Constraint::DelayMargin)
+        .unwrap();
+    assert!(delay.violated() && delay.value < 5e-3, "{delay:?}");
+    assert!(
+        matches!(
+            tight.robustness.as_ref().unwrap().verdict,
+            Verdict::MissesConstraint {
+                constraint: Constraint::DelayMargin,
+                ..
+            }
+        ),
+        "{:?}",
+        tight.robustness.as_ref().unwrap().verdict
+    );
+}
+
+#[test]
 fn the_design_table_sets_the_constraints_and_rejects_values_out_of_range() {
     let base =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml"))

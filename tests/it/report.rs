@@ -299,7 +299,7 @@ fn a_travel_limit_below_the_travel_exceeds_it() {
     let mut a = r.robustness.as_ref().unwrap().assessment.clone();
     let bias = r.robustness.as_ref().unwrap().travel.unwrap().bias;
     a.set.ranges.travel_limit = bias / 10.0;
-    let judged = Robustness::new(a, &r.matrices);
+    let judged = Robustness::new(a, &r.matrices, &r.controller.constraints);
     let t = judged.travel.unwrap();
     assert!(!t.bias_within && t.bias > t.limit, "{t:?}");
 }

@@ -40,9 +40,7 @@ use crate::analysis::cases::{Case, RunError, run};
 use crate::analysis::control::Gains;
 use crate::analysis::modes::{Mode, ModesError};
 use crate::analysis::robust::design::{Bound, constraints_of};
-use crate::analysis::robust::{
-    AssessStage, Design, DesignError, UncertaintySet, Verdict, assess_observed,
-};
+use crate::analysis::robust::{AssessStage, Design, DesignError, UncertaintySet, assess_observed};
 use crate::error::ModelError;
 use crate::matrices::Matrices;
 use crate::reference::Reference;
@@ -276,21 +274,7 @@ impl Report {
             options.seed,
             &mut |s| progress(Stage::Robustness(s)),
         )?;
-        let mut robustness = Robustness::new(a, &report.matrices);
-        // A controller that misses a declared constraint misses the goal, however the
-        // transmissibility meets it: the constraint is part of what was asked. (A goal the
-        // transmissibility misses stays the verdict.)
-        if matches!(
-            robustness.verdict,
-            Verdict::MeetsRobustly { .. } | Verdict::MeetsNominally { .. }
-        ) && let Some(b) = report.controller.constraints.iter().find(|b| b.violated())
-        {
-            robustness.verdict = Verdict::MissesConstraint {
-                constraint: b.constraint,
-                value: b.value,
-                limit: b.limit,
-            };
-        }
+        let robustness = Robustness::new(a, &report.matrices, &report.controller.constraints);
         if parts == Parts::Report {
             progress(Stage::Residual);
             report.residual = Some(ResidualAcceleration::new(

@@ -8,6 +8,7 @@ use alloc::vec::Vec;
 use crate::analysis::control::ClosedLoop;
 use crate::analysis::freq::{Site, SiteResponse, db, goal, refine_peak};
 use crate::analysis::robust::assess::worst_excess;
+use crate::analysis::robust::design::Bound;
 use crate::analysis::robust::travel::TravelError;
 use crate::analysis::robust::{Assessment, Verdict};
 use crate::matrices::Matrices;
@@ -180,9 +181,27 @@ fn peak(cl: &ClosedLoop, sites: &[Site], grid: &[f64], values: &[f64]) -> Peak {
     }
 }
 
+/// The verdict on the goal of a controller whose assessment says `goal` and that meets the
+/// design's `constraints` as they say: a controller that misses one (the first) misses the
+/// goal, however its transmissibility meets it, since the constraint is part of what was
+/// asked; a goal the transmissibility misses stays the verdict.
+pub fn verdict(goal: Verdict, constraints: &[Bound]) -> Verdict {
+    match (goal, constraints.iter().find(|b| b.violated())) {
+        (Verdict::MeetsRobustly { .. } | Verdict::MeetsNominally { .. }, Some(b)) => {
+            Verdict::MissesConstraint {
+                constraint: b.constraint,
+                value: b.value,
+                limit: b.limit,
+            }
+        }
+        _ => goal,
+    }
+}
+
 impl Robustness {
-    /// Judges `assessment`, whose nominal model is `nominal`.
-    pub fn new(assessment: Assessment, nominal: &Matrices) -> Robustness {
+    /// Judges `assessment`, whose nominal model is `nominal`, for a controller that meets
+    /// the design's `constraints` as they say ([`verdict`]).
+    pub fn new(assessment: Assessment, nominal: &Matrices, constraints: &[Bound]) -> Robustness {
         let a = &assessment;
         let robust = if a.robustly_stable() {
             RobustStability::Robust
@@ -254,7 +273,7 @@ impl Robustness {
             open_peak,
             closed_peak,
             nominal_margin,
-            verdict: a.verdict(),
+            verdict: verdict(a.verdict(), constraints),
             assessment,
         }
     }

@@ -43,7 +43,7 @@ use super::unmodelled::Unmodelled;
 use super::{MuCurveError, envelope_grid, mu_grid, mu_reaches};
 use crate::analysis::control::{ClosedLoop, ControlError, Controller, Gains, Loops};
 use crate::analysis::eigen::eigenvalues;
-use crate::analysis::freq::{SiteResponse, db, goal, log_grid, resonances, sites};
+use crate::analysis::freq::{SiteResponse, log_grid, resonances, sites};
 use crate::analysis::noise::Plant;
 use crate::analysis::robust::delay::simultaneous_delay_margin;
 use crate::analysis::sampled::Sampling;
@@ -300,17 +300,7 @@ pub enum DesignError {
 /// `goal - T` at the worst site.
 pub fn nominal_margin(cl: &ClosedLoop, config: &Config) -> f64 {
     let grid = log_grid(1e-2, 1e1, 12);
-    let t = SiteResponse::new(cl, &sites(config)).worst(&grid);
-    grid.iter()
-        .zip(t)
-        .map(|(f, t)| db(goal(*f)) - db(t))
-        .fold(f64::INFINITY, |a, b| {
-            if b.is_nan() {
-                f64::NEG_INFINITY
-            } else {
-                a.min(b)
-            }
-        })
+    checks::margin(&grid, &SiteResponse::new(cl, &sites(config)).worst(&grid))
 }
 
 /// The gains at box coordinates `u` in `[0, 1]^4`.
