@@ -142,6 +142,9 @@ pub(super) struct Which {
     pub constraints: bool,
     /// The travel (two step responses: the dearest check).
     pub travel: bool,
+    /// The closed loop is known stable (the full check's first stage showed it for every
+    /// plant): its eigenvalues are not computed again.
+    pub stable_known: bool,
 }
 
 /// What every check of one stage shares.
@@ -171,7 +174,8 @@ pub(super) fn check(
         backoff,
     } = *at;
     let cl = ClosedLoop::new(&p.matrices, k);
-    let stable = eigenvalues(&cl.a).is_ok_and(|e| Stability::of(&e).is_stable());
+    let stable =
+        which.stable_known || eigenvalues(&cl.a).is_ok_and(|e| Stability::of(&e).is_stable());
     let mut out = Check {
         stable,
         margin_db: f64::NEG_INFINITY,

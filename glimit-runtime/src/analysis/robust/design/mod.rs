@@ -413,6 +413,7 @@ fn screen_values(set: &UncertaintySet) -> Vec<(Vec<f64>, Which)> {
     let all = Which {
         constraints: true,
         travel: true,
+        stable_known: false,
     };
     let mut out = alloc::vec![(set.nominal(), all)];
     for j in 0..set.len() {
@@ -432,6 +433,7 @@ fn screen_values(set: &UncertaintySet) -> Vec<(Vec<f64>, Which)> {
             Which {
                 constraints: true,
                 travel: false,
+                stable_known: false,
             },
         ));
         let umbilicals = along(&|p| match p {
@@ -443,6 +445,7 @@ fn screen_values(set: &UncertaintySet) -> Vec<(Vec<f64>, Which)> {
             Which {
                 constraints: false,
                 travel: sign < 0.0,
+                stable_known: false,
             },
         ));
     }
@@ -748,6 +751,7 @@ fn full_check(
     let constrained = Which {
         constraints: true,
         travel: false,
+        stable_known: false,
     };
     if !unstable.is_empty() {
         out.add = unstable
@@ -779,10 +783,16 @@ fn full_check(
     }
     // Stage 2: the delay, the sampled loop and the unmodelled dynamics everywhere, the
     // travel on the screen's plants.
-    let full = run(&mut all.iter().map(|p| (p, constrained)), &[], true);
+    // Every plant of `all` is stable (stage 1): no second eigenvalue problem per plant.
+    let known = Which {
+        stable_known: true,
+        ..constrained
+    };
+    let full = run(&mut all.iter().map(|p| (p, known)), &[], true);
     let travel_only = Which {
         constraints: false,
         travel: true,
+        stable_known: false,
     };
     let travels = run(
         &mut screen.iter().map(|(p, _)| (p, travel_only)),
