@@ -200,7 +200,8 @@ pub fn verdict(goal: Verdict, constraints: &[Bound]) -> Verdict {
 
 impl Robustness {
     /// Judges `assessment`, whose nominal model is `nominal`, for a controller that meets
-    /// the design's `constraints` as they say ([`verdict`]).
+    /// the design's `constraints` as they say: a goal met with a constraint missed is
+    /// [`Verdict::MissesConstraint`].
     pub fn new(assessment: Assessment, nominal: &Matrices, constraints: &[Bound]) -> Robustness {
         let a = &assessment;
         let robust = if a.robustly_stable() {
