@@ -5,14 +5,23 @@ use alloc::vec::Vec;
 
 use nalgebra::{Complex, DMatrix, Schur};
 
-/// The QR iteration cap of [`eigenvalues`]: far above what a convergent 24x24 or 12x12
-/// problem needs (tens of sweeps), low enough to return in milliseconds when it fails.
+/// The largest QR iteration cap of [`eigenvalues`] (per attempt): far above what a
+/// convergent problem of the crate's sizes needs, low enough to return in milliseconds when
+/// it fails.
 pub const MAX_ITERATIONS: usize = 10_000;
+
+/// The QR iteration cap of one attempt on an `n x n` matrix: LAPACK's (`dlahqr`'s
+/// `ITMAX = 30 max(10, n)`: a convergent QR iteration deflates an eigenvalue in a few
+/// sweeps, so an attempt that has not converged by then stalls at its threshold, and the
+/// next threshold is tried at once), at most [`MAX_ITERATIONS`].
+pub fn iteration_cap(n: usize) -> usize {
+    (30 * n.max(10)).min(MAX_ITERATIONS)
+}
 
 /// Why the eigenvalues could not be computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum EigenError {
-    /// The Schur decomposition did not converge within [`MAX_ITERATIONS`].
+    /// The Schur decomposition did not converge within [`iteration_cap`] at any threshold.
     #[error("the eigenvalue solver did not converge within {MAX_ITERATIONS} iterations")]
     NoConvergence,
     /// The matrix has non-finite entries.
@@ -97,7 +106,7 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, EigenError> {
     let b = balance(a);
     for m in [&b, a] {
         for eps in THRESHOLDS {
-            if let Some(schur) = Schur::try_new(m.clone(), eps, MAX_ITERATIONS) {
+            if let Some(schur) = Schur::try_new(m.clone(), eps, iteration_cap(a.nrows())) {
                 let eig = schur.complex_eigenvalues();
                 if eig.iter().all(|l| l.re.is_finite() && l.im.is_finite()) {
                     return Ok(eig.iter().copied().collect());
