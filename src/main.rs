@@ -412,11 +412,10 @@ fn export_controller(
     ),
     String,
 > {
-    use glimit::analysis::control::{Controller, Loops};
     let chosen = spec
         .controller(reference.config(), &spec.ranges())
         .map_err(|e| e.to_string())?;
-    let k = Controller::design(matrices, &chosen.gains, Loops::BOTH).map_err(|e| e.to_string())?;
+    let k = chosen.controller(matrices).map_err(|e| e.to_string())?;
     Ok((chosen.gains, k))
 }
 

@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 
 use glimit::Matrices;
 use glimit::analysis::cases::{Case, Comparison};
-use glimit::analysis::freq::{CmResponse, db, goal, log_grid};
+use glimit::analysis::freq::{CmResponse, db, goal_line};
 use glimit::analysis::report::{FrequencyCurves, Parts, Report};
 use glimit::analysis::robust::Assessment;
 use nalgebra::Complex;
@@ -584,7 +584,7 @@ pub fn freq(matrices: &Matrices, r: &Assessment, dir: &Path, caption: &str) -> R
     let (worst, envelope) = (r.nominal_worst(), r.envelope());
     std::fs::write(
         dir.join("transmissibility.csv"),
-        transmissibility_csv(r, &worst, &envelope, nominal),
+        transmissibility_csv(r, &worst, &envelope, &curves),
     )?;
     std::fs::write(dir.join("bode.csv"), bode_csv(&r.grid, nominal, open_cm))?;
     write_mu(r, dir)?;
@@ -642,8 +642,9 @@ fn transmissibility_csv(
     r: &Assessment,
     worst: &[f64],
     envelope: &[f64],
-    nominal: &[Option<CmResponse>],
+    curves: &FrequencyCurves,
 ) -> String {
+    let nominal = &curves.nominal_cm;
     let mut csv = String::from("f (Hz)");
     let mut columns: Vec<String> = vec!["open_loop_worst".into()];
     columns.extend(
@@ -675,7 +676,7 @@ fn transmissibility_csv(
         values.extend(r.nominal[i].iter().copied());
         values.push(worst[i]);
         values.push(envelope.get(i).copied().unwrap_or(f64::NAN));
-        values.push(goal(*f));
+        values.push(curves.goal[i]);
         let _ = write!(csv, "{f}");
         for v in values {
             // A value that does not exist (no stable draw for the envelope) is an empty cell.
@@ -737,12 +738,7 @@ const HZ: (f64, f64) = (1e-3, 1e2);
 
 /// The g-LIMIT goal (dB) over [`HZ`], 25 points a decade.
 fn goal_curve(style: ShapeStyle) -> Curve {
-    Curve::new(
-        log_grid(HZ.0, HZ.1, 25)
-            .into_iter()
-            .map(|f| (f, db(goal(f)))),
-        style,
-    )
+    Curve::new(goal_line(HZ.0, HZ.1, 25), style)
 }
 
 /// `transmissibility.svg`: the largest singular value, worst site, with the envelope and

@@ -105,6 +105,15 @@ pub fn goal(hz: f64) -> f64 {
     }
 }
 
+/// The goal as a line to draw: `(Hz, dB)` at `per_decade` points a decade over
+/// `[lo_hz, hi_hz]` ([`log_grid`]).
+pub fn goal_line(lo_hz: f64, hi_hz: f64, per_decade: usize) -> Vec<(f64, f64)> {
+    log_grid(lo_hz, hi_hz, per_decade)
+        .into_iter()
+        .map(|f| (f, db(goal(f))))
+        .collect()
+}
+
 /// In dB.
 pub fn db(x: f64) -> f64 {
     20.0 * libm::log10(x)

@@ -9,7 +9,11 @@
 use super::Spec;
 use crate::analysis::control::Gains;
 #[cfg(feature = "std")]
+use crate::analysis::control::{ControlError, Controller, Loops};
+#[cfg(feature = "std")]
 use crate::analysis::noise::{NoiseError, NoiseModel, Psd, Requirement};
+#[cfg(feature = "std")]
+use crate::matrices::Matrices;
 #[cfg(feature = "std")]
 use std::vec::Vec;
 
@@ -155,6 +159,15 @@ pub struct ChosenGains {
     pub source: GainSource,
     /// The design they come from (`None` when `[control]` gives every gain).
     pub design: Option<Design>,
+}
+
+#[cfg(feature = "std")]
+impl ChosenGains {
+    /// The controller of these gains (both loops) built around the nominal model
+    /// `matrices` (the spec's, or the same spec at another attitude for an export).
+    pub fn controller(&self, matrices: &Matrices) -> Result<Controller, ControlError> {
+        Controller::design(matrices, &self.gains, Loops::BOTH)
+    }
 }
 
 #[cfg(feature = "std")]

@@ -5,7 +5,9 @@
 use alloc::vec::Vec;
 
 use crate::analysis::control::ClosedLoop;
-use crate::analysis::freq::{CmResponse, Point, at_centre_of_mass, log_grid, transmissibility};
+use crate::analysis::freq::{
+    CmResponse, Point, at_centre_of_mass, goal, log_grid, transmissibility,
+};
 use crate::analysis::robust::Assessment;
 use crate::matrices::Matrices;
 
@@ -24,6 +26,8 @@ pub struct FrequencyCurves {
     pub direct_open: Vec<(f64, f64)>,
     /// The same, nominal closed loop.
     pub direct_closed: Vec<(f64, f64)>,
+    /// The goal's allowed |T| ([`goal`]) on the assessment's grid.
+    pub goal: Vec<f64>,
 }
 
 impl FrequencyCurves {
@@ -48,6 +52,7 @@ impl FrequencyCurves {
             open_cm: at_centre_of_mass(&open, &cm, &a.grid),
             direct_open: direct(&open),
             direct_closed: direct(&closed),
+            goal: a.grid.iter().map(|f| goal(*f)).collect(),
         }
     }
 }
