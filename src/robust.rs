@@ -477,20 +477,30 @@ fn transmissibility_lines(out: &mut String, r: &Robustness) {
         text("open loop", &r.open_peak),
         text("closed loop", &r.closed_peak)
     );
-    if let Some(m) = &r.nominal_margin {
-        // A negative margin is a miss: where it misses most, not where it comes closest.
-        let at = if m.margin_db < 0.0 {
-            "misses most at"
-        } else {
-            "closest at"
-        };
-        let _ = writeln!(
-            out,
-            "nominal margin to the goal, 0.01-10 Hz: {:.1} dB ({at} {:.4} Hz, {})",
-            m.margin_db,
-            m.hz,
-            where_text(m)
-        );
+    match &r.nominal_margin {
+        Some(m) => {
+            // A negative margin is a miss: where it misses most, not where it comes closest.
+            let at = if m.margin_db < 0.0 {
+                "misses most at"
+            } else {
+                "closest at"
+            };
+            let _ = writeln!(
+                out,
+                "nominal margin to the goal, 0.01-10 Hz: {:.1} dB ({at} {:.4} Hz, {})",
+                m.margin_db,
+                m.hz,
+                where_text(m)
+            );
+        }
+        None => {
+            let _ = writeln!(
+                out,
+                "nominal margin to the goal, 0.01-10 Hz: none (the nominal closed loop's \
+                 response is not finite at some frequency of the grid: a pole on the \
+                 imaginary axis there)"
+            );
+        }
     }
 }
 

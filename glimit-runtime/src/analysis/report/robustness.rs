@@ -155,7 +155,8 @@ pub struct Robustness {
     pub open_peak: Peak,
     /// The nominal closed loop's refined peak.
     pub closed_peak: Peak,
-    /// The nominal margin to the goal (`None` when the nominal curve is unbounded).
+    /// The nominal margin to the goal (`None` when the nominal curve is not finite at some
+    /// frequency of the grid: a pole on the imaginary axis there).
     pub nominal_margin: Option<GoalMargin>,
     /// The verdict on the goal.
     pub verdict: Verdict,
