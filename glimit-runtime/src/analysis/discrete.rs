@@ -6,7 +6,8 @@
 //! `Ad = e^(A h)`, `Bd = (integral_0^h e^(A s) ds) B`. The integral is computed directly, so
 //! a singular A (the reference spec's rigid-body mode) is fine.
 
-use nalgebra::{RealField, SMatrix, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OMatrix, RealField, SMatrix, SVector};
 
 fn c<T: RealField + Copy>(x: f64) -> T {
     nalgebra::convert::<f64, T>(x)
@@ -18,11 +19,14 @@ fn half_pow(s: u32) -> f64 {
 }
 
 /// The 1-norm (largest column sum of absolute values).
-fn norm1<T: RealField + Copy, const N: usize>(a: &SMatrix<T, N, N>) -> T {
+fn norm1<T: RealField + Copy, D: Dim>(a: &OMatrix<T, D, D>) -> T
+where
+    DefaultAllocator: Allocator<D, D>,
+{
     let mut best = T::zero();
-    for j in 0..N {
+    for j in 0..a.ncols() {
         let mut s = T::zero();
-        for i in 0..N {
+        for i in 0..a.nrows() {
             s += a[(i, j)].abs();
         }
         if s > best {
@@ -75,7 +79,10 @@ fn solve<T: RealField + Copy, const N: usize>(
 }
 
 /// How many halvings bring `‖A‖₁` to at most 1/2 (at most 64: beyond, the input is absurd).
-fn halvings<T: RealField + Copy, const N: usize>(a: &SMatrix<T, N, N>) -> Option<u32> {
+fn halvings<T: RealField + Copy, D: Dim>(a: &OMatrix<T, D, D>) -> Option<u32>
+where
+    DefaultAllocator: Allocator<D, D>,
+{
     let mut n = norm1(a);
     if !n.is_finite() {
         return None;
@@ -154,35 +161,50 @@ pub fn zoh<T: RealField + Copy, const N: usize, const M: usize>(
     (phi.iter().all(|v| v.is_finite()) && bd.iter().all(|v| v.is_finite())).then_some((phi, bd))
 }
 
+/// `(Phi(h), Psi(h))` of [`hold`].
+pub type Hold<T, D> = (OMatrix<T, D, D>, OMatrix<T, D, D>);
+
 /// The two matrices of [`zoh`] before the input is applied: `(Phi(h), Psi(h))`, with
 /// `Ad = Phi(h)` and `Bd = Psi(h) B` for any `B` (so one hold serves several inputs, each
 /// `Bd` exactly [`zoh`]'s); `None` for a step that is not finite and positive.
-pub fn hold<T: RealField + Copy, const N: usize>(
-    a: &SMatrix<T, N, N>,
-    h: T,
-) -> Option<(SMatrix<T, N, N>, SMatrix<T, N, N>)> {
+///
+/// Generic in the dimension: the fixed sizes of the firmware and of [`zoh`]
+/// (`SMatrix`), and the dynamic ones of the analysis (`DMatrix`, as the sampled loop's
+/// discretization calls it), one algorithm for both. The series stops once a term is below
+/// rounding (`n max|term| <= 1e-17`; with `‖x‖₁ <= 1/2` the remaining terms sum to less than
+/// that term), at most 20 terms.
+pub fn hold<T: RealField + Copy, D: Dim>(a: &OMatrix<T, D, D>, h: T) -> Option<Hold<T, D>>
+where
+    DefaultAllocator: Allocator<D, D>,
+{
     if !(h.is_finite() && h > T::zero()) {
         return None;
     }
+    let (rows, cols) = a.shape_generic();
+    let n = a.nrows();
     let ah = a * h;
     let s = halvings(&ah)?;
     let scale = c::<T>(half_pow(s));
     let x = ah * scale;
     let t = h * scale;
-    let id = SMatrix::<T, N, N>::identity();
+    let id = OMatrix::<T, D, D>::identity_generic(rows, cols);
     // Phi = sum x^k / k!, Psi = t sum x^k / (k+1)!
-    let mut term = id; // x^k / k!
-    let mut phi = id;
-    let mut psi = id; // sum x^k / (k+1)!, times t below
+    let mut term = id.clone(); // x^k / k!
+    let mut phi = id.clone();
+    let mut psi = id.clone(); // sum x^k / (k+1)!, times t below
+    let below = c::<T>(1e-17);
     for k in 1..20 {
-        term = term * x * c::<T>(1.0 / k as f64);
-        phi += term;
-        psi += term * c::<T>(1.0 / (k + 1) as f64);
+        term = &term * &x * c::<T>(1.0 / k as f64);
+        phi += &term;
+        psi += &term * c::<T>(1.0 / (k + 1) as f64);
+        if term.amax() * c::<T>(n as f64) <= below {
+            break;
+        }
     }
     let mut psi = psi * t;
     for _ in 0..s {
-        psi = (id + phi) * psi;
-        phi = phi * phi;
+        psi = (&id + &phi) * &psi;
+        phi = &phi * &phi;
     }
     Some((phi, psi))
 }

@@ -265,61 +265,21 @@ fn finite(s: &DiscreteSystem, what: &'static str) -> Result<DiscreteSystem, Samp
 
 /// The zero-order-hold discretization `(Ad, Bd)` of `(A, B)` at period `t`:
 /// `Ad = e^(A t)`, `Bd = (integral_0^t e^(A s) ds) B`, the blocks of
-/// `exp([[A, B], [0, 0]] t) = [[Ad, Bd], [0, I]]`. Computed as [`crate::analysis::discrete`]
-/// does for fixed sizes (here for dynamic ones): `Phi(h) = e^(A h)` and
-/// `Psi(h) = integral_0^h e^(A s) ds` summed as series at `h = t / 2^s` with
-/// `||A h||_1 <= 1/2` (at most 20 terms, fewer once a term is below rounding), then doubled,
-/// `Psi(2h) = (I + Phi(h)) Psi(h)`, `Phi(2h) = Phi(h)^2`; a tenth of the cost of nalgebra's
-/// general `exp` of the augmented matrix, which the tests compare it with.
+/// `exp([[A, B], [0, 0]] t) = [[Ad, Bd], [0, I]]`: [`crate::analysis::discrete::hold`]'s
+/// series and doubling (the firmware's algorithm, here on dynamic sizes), a tenth of the
+/// cost of nalgebra's general `exp` of the augmented matrix, which the tests compare it with.
 pub fn zoh(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     t: f64,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), SampledError> {
-    let n = a.nrows();
-    let at = a * t;
-    if !(t.is_finite() && t > 0.0 && at.iter().all(|x| x.is_finite())) {
-        return Err(SampledError::Discretization("plant"));
-    }
-    let norm1 = at
-        .column_iter()
-        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
-        .fold(0.0, f64::max);
-    let mut halvings = 0;
-    let mut scale = 1.0;
-    while norm1 * scale > 0.5 {
-        scale *= 0.5;
-        halvings += 1;
-        if halvings > 64 {
-            return Err(SampledError::Discretization("plant"));
-        }
-    }
-    let x = &at * scale;
-    let h = t * scale;
-    let id = DMatrix::<f64>::identity(n, n);
-    let mut term = id.clone(); // x^k / k!
-    let mut phi = id.clone();
-    let mut psi = id.clone(); // sum x^k / (k + 1)!, times h below
-    for k in 1..20 {
-        term = &term * &x * (1.0 / k as f64);
-        phi += &term;
-        psi += &term * (1.0 / (k + 1) as f64);
-        // With ||x||_1 <= 1/2 the remaining terms sum to less than this one: stop once it
-        // is below rounding (small steps converge in a few terms).
-        if term.amax() * n as f64 <= 1e-17 {
-            break;
-        }
-    }
-    let mut psi = psi * h;
-    for _ in 0..halvings {
-        psi = (&id + &phi) * &psi;
-        phi = &phi * &phi;
-    }
+    let fail = SampledError::Discretization("plant");
+    let (phi, psi) = crate::analysis::discrete::hold(a, t).ok_or(fail.clone())?;
     let bd = psi * b;
     if phi.iter().chain(bd.iter()).all(|v| v.is_finite()) {
         Ok((phi, bd))
     } else {
-        Err(SampledError::Discretization("plant"))
+        Err(fail)
     }
 }
 
@@ -1038,6 +998,32 @@ mod tests {
         }
         assert!(zoh(&a, &b, 0.0).is_err());
         assert!(zoh(&a, &b, f64::NAN).is_err());
+    }
+
+    /// One zero-order hold: the analysis' dynamic sizes and the firmware's fixed ones give
+    /// the same bits.
+    #[test]
+    fn the_dynamic_and_the_fixed_size_hold_are_one_algorithm() {
+        let a = nalgebra::SMatrix::<f64, 4, 4>::from_row_slice(&[
+            0.0, 0.0, 1.0, 0.0, //
+            0.0, 0.0, 0.0, 1.0, //
+            -3.0, 1.0, -0.2, 0.05, //
+            1.0, -2.0, 0.05, -1e3,
+        ]);
+        let b = nalgebra::SMatrix::<f64, 4, 2>::from_row_slice(&[
+            0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.3, 1.0,
+        ]);
+        for t in [1e-4, 5e-4, 0.2, 3.0] {
+            let (ad, bd) = crate::analysis::discrete::zoh(&a, &b, t).unwrap();
+            let (dad, dbd) = zoh(
+                &DMatrix::from_column_slice(4, 4, a.as_slice()),
+                &DMatrix::from_column_slice(4, 2, b.as_slice()),
+                t,
+            )
+            .unwrap();
+            assert_eq!(dad.as_slice(), ad.as_slice(), "t {t}");
+            assert_eq!(dbd.as_slice(), bd.as_slice(), "t {t}");
+        }
     }
 
     #[test]
