@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
-use cli::summary::number;
+use cli::format::number;
 use glimit::analysis::cases::Case;
 use glimit::analysis::modes::Mode;
 use glimit::analysis::report::{

@@ -4,6 +4,7 @@
 
 use std::fmt::Write as _;
 
+use crate::cli::format::{db_text, length_text, number_down};
 use glimit::analysis::control::Gains;
 use glimit::analysis::freq::db;
 use glimit::analysis::report::{Chosen, GoalMargin, Peak, RobustStability, Robustness};
@@ -39,15 +40,6 @@ pub fn controller_line(c: &Chosen) -> String {
             "controller (designed by glimit, then [control] {} from the spec): {g}",
             keys.join(", ")
         ),
-    }
-}
-
-/// A length: `9.61 mm`, or `0.85 um` below 0.1 mm.
-fn length_text(m: f64) -> String {
-    if m.abs() >= 1e-4 || m == 0.0 || !m.is_finite() {
-        format!("{:.2} mm", m * 1e3)
-    } else {
-        format!("{:.2} um", m * 1e6)
     }
 }
 
@@ -210,17 +202,6 @@ fn set_line(a: &Assessment) -> String {
         r.cm_offset * 1e3,
         range(r.mass)
     )
-}
-
-/// A dB figure: `-21.9`, `< -200` for zero (or less), `pole` where the response is
-/// unbounded (a pole on the imaginary axis), `n/a` where there is none.
-fn db_text(x: Option<f64>) -> String {
-    match x {
-        Some(v) if v.is_finite() && db(v) > -200.0 => format!("{:7.1}", db(v)),
-        Some(v) if v.is_finite() => format!("{:>7}", "< -200"),
-        Some(_) => format!("{:>7}", "pole"),
-        None => format!("{:>7}", "n/a"),
-    }
 }
 
 /// The verdict line.
@@ -415,15 +396,6 @@ fn margin_lines(out: &mut String, a: &Assessment) {
             m.disk_phase_deg()
         );
     }
-}
-
-/// `x` with `decimals` digits after the point, rounded towards zero.
-fn number_down(x: f64, decimals: i32) -> String {
-    if !x.is_finite() {
-        return String::from("none");
-    }
-    let scale = 10f64.powi(decimals);
-    format!("{:.*}", decimals as usize, (x * scale).trunc() / scale)
 }
 
 /// The travel line.

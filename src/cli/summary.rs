@@ -7,6 +7,7 @@ use glimit::analysis::modes::Mode;
 use glimit::analysis::report::{CaseOutcome, CaseVerdict, Report, Settling, Stage};
 use glimit::analysis::robust::AssessStage;
 
+use crate::cli::format::number;
 use crate::report::noise::{residual_summary, sampled_summary};
 use crate::robust;
 
@@ -51,16 +52,6 @@ pub fn summary(report: &Report, file: &str, dir: &str) -> String {
         out.push_str(&sampled_summary(s));
     }
     out
-}
-
-/// `x` with `digits` decimals where that reads well (0, or 1e-4 <= |x| < 1e6), else in
-/// scientific notation: an extreme spec's eigenvalues print in a few characters.
-pub fn number(x: f64, digits: usize) -> String {
-    if x == 0.0 || (1e-4..1e6).contains(&x.abs()) {
-        format!("{x:.digits$}")
-    } else {
-        format!("{x:.digits$e}")
-    }
 }
 
 /// `real, tau = 2.0000 s`, `real, UNSTABLE, doubling time 0.5000 s`, or `real`.

@@ -18,6 +18,7 @@ mod plot;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use crate::cli::format::{significant, time_cell};
 use glimit::Matrices;
 use glimit::analysis::cases::{Case, Comparison};
 use glimit::analysis::freq::{CmResponse, db, goal_line};
@@ -174,14 +175,6 @@ pub fn write_case(
     Ok(())
 }
 
-/// A time in plain decimal, without the float noise of `k h` (`0.35`, not
-/// `0.35000000000000003`): nine decimals, trailing zeros dropped.
-fn time_cell(t: f64) -> String {
-    let s = format!("{t:.9}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.into() }
-}
-
 /// The case's CSV: `t (s)`, then every sensor output of the linear model and of the
 /// nonlinear (truth) model with its unit, one row per time step.
 ///
@@ -215,15 +208,6 @@ fn case_csv(cmp: &Comparison, signals: &[(String, &str)]) -> String {
         csv.push('\n');
     }
     csv
-}
-
-/// `v` with `digits` significant digits in plain decimal (`0.174`, `126.8`).
-fn significant(v: f64, digits: i32) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let decimals = (digits - 1 - v.abs().log10().floor() as i32).max(0) as usize;
-    format!("{v:.decimals$}")
 }
 
 /// A case's figure: per sensor group (position sensors, accelerometers) a panel with both

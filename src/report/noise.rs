@@ -21,37 +21,10 @@ use plotters::prelude::*;
 
 use super::Error;
 use super::plot::{self, Curve, Entry, Figure, FreqAxis, FreqPanel, Scale, colour};
+use crate::cli::format::{micro_g, modulus_text, short};
 
 /// The axes' names.
 const AXES: [&str; 3] = ["x", "y", "z"];
-
-/// `1.6`, `0.43`, `0.0125`, `12.5`: three significant digits, no trailing zeros (`2.50e-7`
-/// below 0.001, `1.00e9` from 1e7).
-fn short(x: f64) -> String {
-    if !x.is_finite() || x == 0.0 {
-        return format!("{x}");
-    }
-    if !(1e-3..1e7).contains(&x.abs()) {
-        return format!("{x:.2e}");
-    }
-    let digits = (2 - x.abs().log10().floor() as i32).max(0) as usize;
-    let s = format!("{x:.digits$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
-}
-
-/// A band RMS (m/s^2) in micro-g: `0.43`, `3.1e-4`.
-fn micro_g(x: f64) -> String {
-    let u = x / MICRO_G;
-    if u == 0.0 || (1e-3..1e6).contains(&u.abs()) {
-        short(u)
-    } else {
-        format!("{u:.2e}")
-    }
-}
 
 /// The requirement's name in the summary.
 fn requirement_name(part: &ResidualAcceleration) -> String {
@@ -314,22 +287,6 @@ impl Figure for ResidualFigure<'_> {
             sr.site.name, AXES[axis]
         );
         plot::freq_figure(root, &title, 300, &panel, &entries, s)
-    }
-}
-
-/// A largest eigenvalue modulus: 8 decimals near 1 (`1 - 3.20e-12` closer than that), else
-/// 4 significant digits.
-fn modulus_text(m: f64) -> String {
-    if (m - 1.0).abs() < 5e-9 && m != 1.0 {
-        if m < 1.0 {
-            format!("1 - {:.2e}", 1.0 - m)
-        } else {
-            format!("1 + {:.2e}", m - 1.0)
-        }
-    } else if m < 10.0 {
-        format!("{m:.8}")
-    } else {
-        format!("{m:.3e}")
     }
 }
 
