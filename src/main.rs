@@ -601,7 +601,11 @@ fn robust_command(args: &RobustArgs) -> Result<String, Vec<String>> {
             .map_err(|e| vec![format!("{}: cannot write the output: {e}", path.display())])?;
     }
     if args.json {
-        return Ok(glimit::export::controller_json(&r.assessment, &spec.name) + "\n");
+        return Ok(glimit::export::controller_json(
+            &r.assessment,
+            &spec.name,
+            &report.controller.constraints,
+        ) + "\n");
     }
     let mut out = String::new();
     let _ = writeln!(out, "{} ({file})", spec.name);

@@ -138,7 +138,11 @@ pub fn write_all(
     }
     if let Some(r) = &report.robustness {
         freq(&report.matrices, &r.assessment, dir, &caption).map_err(in_dir)?;
-        let json = glimit::export::controller_json(&r.assessment, &report.name);
+        let json = glimit::export::controller_json(
+            &r.assessment,
+            &report.name,
+            &report.controller.constraints,
+        );
         named(dir.join("controller.json"), json + "\n")?;
     }
     if let Some(r) = &report.residual {

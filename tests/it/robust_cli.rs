@@ -214,6 +214,29 @@ fn the_controller_json_rebuilds_the_loop() {
     assert!(v["mu"]["peak_upper"].as_f64().unwrap() < 1.0);
     assert_eq!(v["robustly_stable"], true);
     assert_eq!(v["uncertainty_set"].as_array().unwrap().len(), 14);
+    // The constraints the designed controller meets, each as the library's design finds it.
+    let spec = Spec::from_path(std::path::Path::new("specs/quad.toml")).unwrap();
+    let reference = Reference::new(spec.resolve_with(&[]).unwrap()).unwrap();
+    let design = Report::design(&spec, &reference).unwrap();
+    let written = v["constraints"].as_array().unwrap();
+    assert_eq!(written.len(), design.constraints.len());
+    for (w, b) in written.iter().zip(&design.constraints) {
+        assert_eq!(w["constraint"], b.constraint.key());
+        assert_eq!(w["value"].as_f64(), Some(b.value).filter(|x| x.is_finite()));
+        assert_eq!(w["limit"].as_f64(), Some(b.limit));
+        assert_eq!(w["violated"], false, "{w}");
+        assert_eq!(w["binding"], b.binding());
+    }
+    for key in [
+        "stability",
+        "travel",
+        "delay_margin",
+        "sampled",
+        "unmodelled",
+        "mu",
+    ] {
+        assert!(written.iter().any(|w| w["constraint"] == key), "{key}");
+    }
 }
 
 #[test]

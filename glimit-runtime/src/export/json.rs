@@ -200,8 +200,14 @@ impl Serialize for Contract<'_> {
 /// `x_c' = Ac x_c + Bc y_s`, `u = Cc x_c + Dc y_s`, `y_s = [dP (2N); A (2N)]` ordered as the
 /// rows of the contract's `c_sensor`, `u = [F_1x F_1z F_2x F_2z ...]` as the columns of `b2`;
 /// the loop is closed by substituting `u` into the plant: no further sign. Non-finite
-/// figures (an unbounded margin) are written as `null`.
-pub fn controller_json(a: &crate::analysis::robust::Assessment, name: &str) -> String {
+/// figures (an unbounded margin) are written as `null`. `constraints` are the design's
+/// constraints as this controller meets them (the value reached, the limit, whether it binds
+/// or is violated; empty when they were not checked), written as `report.json` writes them.
+pub fn controller_json(
+    a: &crate::analysis::robust::Assessment,
+    name: &str,
+    constraints: &[crate::analysis::robust::design::Bound],
+) -> String {
     use crate::analysis::robust::Points;
     let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
         m.row_iter().map(|r| r.iter().copied().collect()).collect()
@@ -267,10 +273,29 @@ pub fn controller_json(a: &crate::analysis::robust::Assessment, name: &str) -> S
         "monte_carlo": sweep(&a.monte_carlo),
         "travel": travel,
         "margins": margins_value(&a.margins),
+        "constraints": bounds_value(constraints),
         "robustly_stable": a.robustly_stable(),
     });
     // A `Value` has string keys only, and serde_json writes a non-finite number as null.
     serde_json::to_string_pretty(&value).expect(INFALLIBLE)
+}
+
+/// The design's constraints, one object each (`constraint`, `value`, `limit`, `binding`,
+/// `violated`), as `controller.json` and `report.json` write them.
+pub(crate) fn bounds_value(
+    list: &[crate::analysis::robust::design::Bound],
+) -> Vec<serde_json::Value> {
+    list.iter()
+        .map(|b| {
+            serde_json::json!({
+                "constraint": b.constraint.key(),
+                "value": finite_or_null(b.value),
+                "limit": finite_or_null(b.limit),
+                "binding": b.binding(),
+                "violated": b.violated(),
+            })
+        })
+        .collect()
 }
 
 /// The classical margins, one object per channel, as `controller.json` and `report.json`

@@ -46,11 +46,11 @@ use crate::analysis::eigen::EigenError;
 use crate::contract;
 
 pub use check::{CHECK_HZ, check_values};
-#[cfg(feature = "spec")]
-pub(crate) use json::margins_value;
 pub use json::{
     Meta, controller_json, json, json_matrices, json_with_meta, mu_samples, try_json_matrices,
 };
+#[cfg(feature = "spec")]
+pub(crate) use json::{bounds_value, margins_value};
 pub use matlab::{matlab, matlab_matrices, matlab_systems};
 pub use npz::npz;
 pub use python::python;

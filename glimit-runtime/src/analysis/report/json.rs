@@ -106,17 +106,7 @@ fn verdict(v: &Verdict) -> Value {
 }
 
 fn bounds(list: &[Bound]) -> Vec<Value> {
-    list.iter()
-        .map(|b| {
-            json!({
-                "constraint": b.constraint.key(),
-                "value": num(b.value),
-                "limit": num(b.limit),
-                "binding": b.binding(),
-                "violated": b.violated(),
-            })
-        })
-        .collect()
+    crate::export::bounds_value(list)
 }
 
 fn design(d: &Design) -> Value {
