@@ -130,7 +130,16 @@ pub fn write_all(
         let json =
             glimit::export::json_with_meta(&report.matrices, meta).map_err(WriteError::Export)?;
         named(dir.join("model.json"), json + "\n")?;
-        let m = glimit::export::matlab_matrices(&report.matrices, &report.name);
+        // The script with the report's controller (designed by glimit or from `[control]`)
+        // and its closed loop, as `glimit model SPEC --matlab` writes a `[control]` spec's.
+        let controller = report
+            .robustness
+            .as_ref()
+            .map(|r| (&r.assessment.gains, &r.assessment.controller));
+        let systems = glimit::export::Systems::new(&report.matrices, controller);
+        let m =
+            glimit::export::matlab_systems(&report.matrices, &systems, &report.name, Some(meta))
+                .map_err(WriteError::Export)?;
         named(dir.join("model.m"), m)?;
     }
     for c in &report.cases {

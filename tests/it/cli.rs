@@ -286,6 +286,17 @@ fn report_writes_every_file_and_a_summary() {
     }
     let svg = std::fs::read_to_string(dir.join("transmissibility.svg")).unwrap();
     assert!(svg.contains("frequency (Hz)") && svg.contains("g-LIMIT goal"));
+    // model.m closes the loop with the report's (designed) controller: its gains are the
+    // summary's, and the script defines K and sys_cl.
+    let script = std::fs::read_to_string(dir.join("model.m")).unwrap();
+    assert!(script.contains("K = ss(") && script.contains("sys_cl = ss("));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    let hz = json["controller"]["acceleration_hz"].as_f64().unwrap();
+    assert!(
+        script.contains(&format!("acceleration loop f_a = {hz} Hz")),
+        "{hz}"
+    );
     let csv = std::fs::read_to_string(dir.join("case3.csv")).unwrap();
     assert!(csv.starts_with("t (s),linear_dP_1x (m),"));
     // summary.txt is the printed summary but its last line; report.json says what the

@@ -91,7 +91,8 @@ pub(super) fn body<S: Syntax>(out: &mut String, m: &Matrices, systems: &Systems)
     if let Some(g) = &systems.gains {
         let _ = writeln!(
             out,
-            "\n{c} The controller of the spec's [control] table: position corner f_p = {} Hz,\n{c} \
+            "\n{c} The analysis' controller ([control]'s gains, glimit's design for any it omits):\n{c} \
+             position corner f_p = {} Hz, \
              acceleration loop f_a = {} Hz, leak {} Hz, stiffness cancellation {}.",
             g.position_hz, g.acceleration_hz, g.leak_hz, g.cancellation
         );
