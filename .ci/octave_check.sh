@@ -3,8 +3,8 @@
 # package, against glimit's own numbers (`--check-values`, computed by glimit, not by Octave):
 # the signal names against the JSON's `meta`, the eigenvalues of sys, sys_sensor, K and sys_cl
 # and of the loop Octave closes itself (feedback of sys_sensor and K), and the complex
-# frequency responses at 0.001-10 Hz. For specs/glimit.toml and the same spec with a
-# [control] table. Exits non-zero on a difference beyond the tolerances:
+# frequency responses at 0.001-10 Hz. For specs/glimit.toml (its systems closed with the
+# controller glimit designs for it) and the same spec with a [control] table. Exits non-zero on a difference beyond the tolerances:
 #
 #  - eigenvalues, |lambda_octave - lambda_glimit| / spectral radius <= 1e-7: the reference
 #    spec's point umbilicals leave a rigid rotation, a double zero eigenvalue with a 2x2 Jordan

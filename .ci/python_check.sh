@@ -3,7 +3,7 @@
 # NumPy, in a virtual environment of its own under target/, against glimit's own numbers
 # (`--check-values`): names, the .npz's matrices bit for bit against the JSON and the script,
 # eigenvalues of every system and of the loop python-control closes itself, and complex
-# frequency responses at 0.001-10 Hz. For specs/glimit.toml and the same spec with a [control]
+# frequency responses at 0.001-10 Hz. For specs/glimit.toml (closed with the controller glimit designs for it) and the same spec with a [control]
 # table. Exits non-zero beyond the tolerances, which are those of .ci/octave_check.sh for the
 # same reasons (eigenvalues 1e-7 relative to the spectral radius: the rigid rotation's double
 # zero eigenvalue moves by sqrt(eps) ||A||; frequency response 1e-5 relative: the closed loop's

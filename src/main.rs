@@ -152,8 +152,8 @@ struct ModelArgs {
     /// Print the contract JSON (model-output.md) with its `meta` object.
     #[arg(long, conflicts_with_all = ["matlab", "python"])]
     json: bool,
-    /// Print a MATLAB/Octave script: the matrices, `sys`, `sys_sensor` and, with a
-    /// [control] table, the controller `K` and the closed loop `sys_cl`, with named signals.
+    /// Print a MATLAB/Octave script: the matrices, `sys`, `sys_sensor`, the analysis'
+    /// controller `K` and the closed loop `sys_cl`, with named signals.
     #[arg(long, conflicts_with = "python")]
     matlab: bool,
     /// Print a Python script that builds the same systems with python-control (>= 0.10).
@@ -174,6 +174,12 @@ struct ModelArgs {
     /// terms are reproduced literally; they are not exact Jacobians (errata E13).
     #[arg(long, value_name = "TX,TY,TZ", value_parser = parse_theta, allow_hyphen_values = true)]
     theta: Option<Vector3<f64>>,
+    /// Export the plant alone: no controller `K` and no closed loop `sys_cl`. Without it the
+    /// MATLAB, Python, .npz and check-value exports carry the analysis' controller: the
+    /// [control] table's gains, or glimit's design for every gain it omits (a design takes
+    /// seconds; `glimit design SPEC` prints its gains as a [control] table).
+    #[arg(long)]
+    open_loop: bool,
 }
 
 fn parse_assignment(s: &str) -> Result<(String, f64), String> {
@@ -399,8 +405,8 @@ fn at_attitude(reference: Reference, theta: Vector3<f64>) -> Result<Reference, S
     reference.at_attitude(theta).map_err(|e| e.to_string())
 }
 
-/// With a `[control]` table, the analysis' controller for the exports (its gains, and the
-/// design for any it omits), closed around `matrices`.
+/// The analysis' controller for the exports (`[control]`'s gains, and the design for any it
+/// omits), closed around `matrices`.
 fn export_controller(
     spec: &Spec,
     reference: &Reference,
@@ -442,11 +448,10 @@ fn model(args: &ModelArgs) -> Result<String, Vec<String>> {
         set: args.set.clone(),
         ..Meta::new(&spec.name, &file, &contents)
     };
-    let controller = match spec.control {
-        Some(_) if closes => {
-            Some(export_controller(&spec, &reference, &matrices).map_err(|e| fail(&e))?)
-        }
-        _ => None,
+    let controller = if closes && !args.open_loop {
+        Some(export_controller(&spec, &reference, &matrices).map_err(|e| fail(&e))?)
+    } else {
+        None
     };
     let systems = Systems::new(&matrices, controller.as_ref().map(|(g, k)| (g, k)));
     let export = |e: ExportError| vec![format!("{file}: cannot export: {e}")];

@@ -215,8 +215,9 @@ fn theta_moves_only_the_attitude_terms() {
 
 #[test]
 fn matlab_builds_both_plants_with_names() {
-    let text = run(&["model", "specs/quad.toml", "--matlab"]);
+    let text = run(&["model", "specs/quad.toml", "--matlab", "--open-loop"]);
     assert!(text.contains("sys = ss(A, [B1 B2], C, [D1 D2], 'StateName'"));
+    assert!(!text.contains("K = ss("));
     assert!(text.contains("sys_sensor = ss(A, [B1 B2], C_sensor, [D1_sensor D2_sensor]"));
     assert!(text.contains("'F_4z'") && text.contains("'dP_4x'") && text.contains("'a_4z'"));
     assert!(text.contains("unc_cg_left = ["));

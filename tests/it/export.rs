@@ -222,12 +222,53 @@ fn by_export(m: &Matrices, s: &Systems) -> Vec<(String, DMatrix<f64>)> {
     v
 }
 
+/// A spec without `[control]`: the MATLAB script carries the controller glimit designs for
+/// it (the library's design, to the bit), and `--open-loop` leaves it out.
+#[test]
+#[ignore = "slow tier (the design search over the set through the binary): cargo test --workspace -- --ignored"]
+fn the_designed_controller_is_exported() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml");
+    let spec = glimit::spec::Spec::from_path(&path).unwrap();
+    let reference = Reference::new(common::config_of(&path)).unwrap();
+    let design = glimit::analysis::report::Report::design(&spec, &reference).unwrap();
+    let m = matrices_of(&path);
+    let k = Controller::design(&m, &design.gains, Loops::BOTH).unwrap();
+    let s = Systems::new(&m, Some((&design.gains, &k)));
+    let text = run(&["model", path.to_str().unwrap(), "--matlab"]);
+    let parsed = script_matrices(&text, false);
+    let expected: BTreeMap<String, DMatrix<f64>> = by_export(&m, &s).into_iter().collect();
+    for name in ["Ac", "Bc", "Cc", "Dc", "A_cl"] {
+        let (back, x) = (&parsed[name], &expected[name]);
+        assert_eq!(back.shape(), x.shape(), "{name}");
+        assert!(
+            back.iter()
+                .zip(x.iter())
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{name}"
+        );
+    }
+    let g = &design.gains;
+    assert!(text.contains(&format!("acceleration loop f_a = {} Hz", g.acceleration_hz)));
+    let open = run(&["model", path.to_str().unwrap(), "--matlab", "--open-loop"]);
+    assert!(!open.contains("K = ss(") && !open.contains("sys_cl = ss("));
+    assert!(text.contains("K = ss(") && text.contains("sys_cl = ss("));
+}
+
 fn scripts_round_trip(python: bool) {
     let control = with_control();
     let quad = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/quad.toml");
     for (path, has_control) in [(quad, false), (control, true)] {
         let flag = if python { "--python" } else { "--matlab" };
-        let text = run(&["model", path.to_str().unwrap(), flag]);
+        // Without a [control] table the exports carry the design; --open-loop leaves it out
+        // (the design's export is `the_designed_controller_is_exported`'s).
+        let open = if has_control {
+            None
+        } else {
+            Some("--open-loop")
+        };
+        let mut args = vec!["model", path.to_str().unwrap(), flag];
+        args.extend(open);
+        let text = run(&args);
         let (m, s) = systems_of(&path, has_control);
         let parsed = script_matrices(&text, python);
         let expected = by_export(&m, &s);
@@ -458,14 +499,17 @@ fn npz_round_trips_every_matrix_and_name_with_and_without_control() {
         } else {
             "quad.npz"
         });
-        let json: Value = serde_json::from_str(&run(&[
+        let mut args = vec![
             "model",
             path.to_str().unwrap(),
             "--json",
             "--npz",
             file.to_str().unwrap(),
-        ]))
-        .unwrap();
+        ];
+        if !has_control {
+            args.push("--open-loop");
+        }
+        let json: Value = serde_json::from_str(&run(&args)).unwrap();
         let npz = read_npz(&std::fs::read(&file).unwrap());
         let (m, s) = systems_of(&path, has_control);
         let mut expected: Vec<(String, DMatrix<f64>)> = m
@@ -625,6 +669,7 @@ fn an_unwritable_npz_path_is_an_error_that_names_it() {
         "specs/glimit.toml",
         "--npz",
         "/nonexistent-dir/x.npz",
+        "--open-loop",
     ]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
