@@ -25,6 +25,10 @@ struct Quad {
     k_cool: f64,
 }
 
+#[derive(glimit::IsolatorModel)]
+#[isolator(spec = "specs/compact.toml")]
+struct Compact;
+
 fn format(m: &Matrices) -> String {
     let mut out = String::new();
     let mut write = |name: &str, x: &glimit::__private::nalgebra::DMatrix<f64>| {
@@ -60,6 +64,7 @@ fn generated(file: &str, spec: &Spec) -> Option<(&'static str, Matrices)> {
     Some(match file {
         "glimit.toml" => ("glimit", Matrices::from_model(&GLimit)),
         "stable.toml" => ("stable", Matrices::from_model(&Stable)),
+        "compact.toml" => ("compact", Matrices::from_model(&Compact)),
         "quad.toml" => (
             "quad",
             Matrices::from_model(&Quad {
