@@ -170,9 +170,9 @@ pub type Hold<T, D> = (OMatrix<T, D, D>, OMatrix<T, D, D>);
 ///
 /// Generic in the dimension: the fixed sizes of the firmware and of [`zoh`]
 /// (`SMatrix`), and the dynamic ones of the analysis (`DMatrix`, as the sampled loop's
-/// discretization calls it), one algorithm for both. The series stops once a term is below
-/// rounding (`n max|term| <= 1e-17`; with `‖x‖₁ <= 1/2` the remaining terms sum to less than
-/// that term), at most 20 terms.
+/// discretization calls it), one algorithm for both. The series stops once the bound on a
+/// term is below rounding (`n ‖x‖₁^k / k! <= 1e-17`, which bounds `n max|x^k / k!|`; with
+/// `‖x‖₁ <= 1/2` the remaining terms sum to less than that term), at most 20 terms.
 pub fn hold<T: RealField + Copy, D: Dim>(a: &OMatrix<T, D, D>, h: T) -> Option<Hold<T, D>>
 where
     DefaultAllocator: Allocator<D, D>,
@@ -192,12 +192,16 @@ where
     let mut term = id.clone(); // x^k / k!
     let mut phi = id.clone();
     let mut psi = id.clone(); // sum x^k / (k+1)!, times t below
-    let below = c::<T>(1e-17);
+    // The truncation bound, a scalar: `‖x^k / k!‖₁ <= ‖x‖₁^k / k!` (no pass over the matrix
+    // per term, which costs the firmware more than the terms it saves).
+    let (below, r) = (c::<T>(1e-17), norm1(&x));
+    let mut bound = T::one();
     for k in 1..20 {
         term = &term * &x * c::<T>(1.0 / k as f64);
         phi += &term;
         psi += &term * c::<T>(1.0 / (k + 1) as f64);
-        if term.amax() * c::<T>(n as f64) <= below {
+        bound = bound * r * c::<T>(1.0 / k as f64);
+        if bound * c::<T>(n as f64) <= below {
             break;
         }
     }
