@@ -69,6 +69,17 @@ fn systems_of(path: &Path, control: bool) -> (Matrices, Systems) {
     (m, s)
 }
 
+/// `back` is `x`, shape and every entry to the bit (an export read back).
+fn assert_same_bits(back: &DMatrix<f64>, x: &DMatrix<f64>, what: &str) {
+    assert_eq!(back.shape(), x.shape(), "{what}");
+    assert!(
+        back.iter()
+            .zip(x.iter())
+            .all(|(a, b)| a.to_bits() == b.to_bits()),
+        "{what}"
+    );
+}
+
 fn names(v: &[(String, &str)]) -> Vec<String> {
     v.iter().map(|(n, _)| n.clone()).collect()
 }
@@ -238,14 +249,7 @@ fn the_designed_controller_is_exported() {
     let parsed = script_matrices(&text, false);
     let expected: BTreeMap<String, DMatrix<f64>> = by_export(&m, &s).into_iter().collect();
     for name in ["Ac", "Bc", "Cc", "Dc", "A_cl"] {
-        let (back, x) = (&parsed[name], &expected[name]);
-        assert_eq!(back.shape(), x.shape(), "{name}");
-        assert!(
-            back.iter()
-                .zip(x.iter())
-                .all(|(a, b)| a.to_bits() == b.to_bits()),
-            "{name}"
-        );
+        assert_same_bits(&parsed[name], &expected[name], name);
     }
     let g = &design.gains;
     assert!(text.contains(&format!("acceleration loop f_a = {} Hz", g.acceleration_hz)));
@@ -537,13 +541,7 @@ fn npz_round_trips_every_matrix_and_name_with_and_without_control() {
         }
         for (key, x) in &expected {
             let back = npz.get(key).unwrap_or_else(|| panic!("no {key}")).matrix();
-            assert_eq!(back.shape(), x.shape(), "{key}");
-            assert!(
-                back.iter()
-                    .zip(x.iter())
-                    .all(|(a, b)| a.to_bits() == b.to_bits()),
-                "{key}"
-            );
+            assert_same_bits(&back, x, key);
         }
         let mut systems = 0;
         for sys in s.all() {
