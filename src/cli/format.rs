@@ -11,7 +11,7 @@
 //! | [`micro_g`] | an RMS acceleration in micro-g | `1e-3 <= |u| < 1e6` (and 0) | `{:.2e}` |
 //! | [`number_down`] | a margin rounded towards zero, never above what was reached | always | `none` when not finite |
 //! | [`time_cell`] | a time step in a CSV, without float noise | nine decimals, trailing zeros dropped | - |
-//! | [`length_text`] | a travel or a limit | mm from 0.1 mm up | micrometres below |
+//! | [`length_text`] | a travel or a limit | mm from 0.1 mm up | micrometres below; `unbounded` when not finite |
 //! | [`db_text`] | a transmissibility in dB in a table column | above -200 dB | `< -200`, `pole`, `n/a` |
 //! | [`modulus_text`] | an eigenvalue modulus of the sampled loop | 8 decimals, `1 - 3.2e-12` within 5e-9 of 1 | 4 significant digits from 10 |
 
@@ -72,9 +72,14 @@ pub fn time_cell(t: f64) -> String {
     if s == "-0" { "0".into() } else { s.into() }
 }
 
-/// A length: `9.61 mm`, or `0.85 um` below 0.1 mm.
+/// A length: `9.61 mm`, or `0.85 um` below 0.1 mm; `unbounded` when not finite.
 pub fn length_text(m: f64) -> String {
-    if m.abs() >= 1e-4 || m == 0.0 || !m.is_finite() {
+    // A travel whose step response does not settle (an unstable loop) is unbounded, not
+    // `inf mm`.
+    if !m.is_finite() {
+        return String::from("unbounded");
+    }
+    if m.abs() >= 1e-4 || m == 0.0 {
         format!("{:.2} mm", m * 1e3)
     } else {
         format!("{:.2} um", m * 1e6)
@@ -140,6 +145,7 @@ mod tests {
         assert_eq!(length_text(1e-4), "0.10 mm");
         assert_eq!(length_text(8.5e-7), "0.85 um");
         assert_eq!(length_text(0.0), "0.00 mm");
+        assert_eq!(length_text(f64::INFINITY), "unbounded");
         assert_eq!(db_text(Some(0.1)), "  -20.0");
         assert_eq!(db_text(Some(0.0)), " < -200");
         assert_eq!(db_text(Some(f64::INFINITY)), "   pole");
