@@ -9,6 +9,9 @@
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, RealField, SMatrix, SVector};
 
+mod lagged;
+pub use lagged::{LaggedHold, lagged_hold};
+
 fn c<T: RealField + Copy>(x: f64) -> T {
     nalgebra::convert::<f64, T>(x)
 }

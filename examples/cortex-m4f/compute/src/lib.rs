@@ -6,7 +6,8 @@
 //!
 //! - the plant: W1's state equation with a first-order lag per actuator
 //!   (`u_a' = w_a (u_cmd - u_a)`, 1 kHz), discretized on the target by zero-order hold of the
-//!   command and of the base acceleration (`glimit::analysis::discrete::zoh`, 18 states);
+//!   command and of the base acceleration (`glimit::analysis::discrete::lagged_hold`, by
+//!   blocks: the 12-state plant and the scalar lag);
 //! - one control step: read the sensors `y = C_s x + D_su u_a + D_sw w`, update the
 //!   controller `x_c' = Ad x_c + Bd y`, `u = Cd x_c + Dd y`, command the actuators with one
 //!   sample of delay (the command computed at step `k` is applied over step `k + 1`), and
@@ -19,7 +20,7 @@
 #![no_std]
 
 use glimit::IsolatorModel;
-use glimit::analysis::discrete::zoh;
+use glimit::analysis::discrete::{lagged_hold, zoh};
 use glimit::nalgebra::{RealField, SMatrix, SVector};
 use glimit::{SensorOutput, StateSpace};
 
@@ -178,6 +179,72 @@ fn matrix<T: Scalar, const R: usize, const C: usize>(rows: &[[T; C]; R]) -> SMat
     SMatrix::from_fn(|i, j| rows[i][j])
 }
 
+/// The plant with its actuator lags (`u_a' = w_a (u_cmd - u_a)`), `(A, B)` of `[x_p; u_a]`
+/// driven by `[u_cmd; w]`: what [`discretized`] holds by blocks and [`discretized_whole`]
+/// as one matrix.
+pub fn with_actuators<T: Scalar>(
+    plant: &StateSpace<T, NU, NX>,
+) -> (SMatrix<T, NA, NA>, SMatrix<T, NA, NB>) {
+    let w = actuator_bandwidth::<T>();
+    let mut a = SMatrix::<T, NA, NA>::zeros();
+    let mut b = SMatrix::<T, NA, NB>::zeros();
+    a.fixed_view_mut::<NX, NX>(0, 0).copy_from(&plant.a);
+    a.fixed_view_mut::<NX, NU>(0, NX).copy_from(&plant.b2);
+    b.fixed_view_mut::<NX, NW>(0, NU)
+        .copy_from(&plant.b1.fixed_view::<NX, NW>(0, 0));
+    for i in 0..NU {
+        a[(NX + i, NX + i)] = -w;
+        b[(NX + i, i)] = w;
+    }
+    (a, b)
+}
+
+/// The actuators' bandwidth `w_a` (rad/s).
+fn actuator_bandwidth<T: Scalar>() -> T {
+    T::of(core::f64::consts::TAU * controller::ACTUATOR_HZ)
+}
+
+/// The sample period (s).
+fn period<T: Scalar>() -> T {
+    T::of(1.0 / controller::SAMPLE_HZ)
+}
+
+/// The zero-order hold `(phi, gamma)` of the plant with its actuators, as the firmware
+/// computes it: by blocks ([`lagged_hold`]: the lag is scalar, so only the 12 x 12 plant
+/// needs matrix series), then assembled into the 18-state form.
+pub fn discretized<T: Scalar>(
+    plant: &StateSpace<T, NU, NX>,
+) -> Option<(SMatrix<T, NA, NA>, SMatrix<T, NA, NB>)> {
+    let l = lagged_hold(
+        &plant.a,
+        &plant.b2,
+        actuator_bandwidth::<T>(),
+        period::<T>(),
+    )?;
+    let mut phi = SMatrix::<T, NA, NA>::zeros();
+    let mut gamma = SMatrix::<T, NA, NB>::zeros();
+    phi.fixed_view_mut::<NX, NX>(0, 0).copy_from(&l.phi);
+    phi.fixed_view_mut::<NX, NU>(0, NX).copy_from(&l.phi_lag);
+    gamma.fixed_view_mut::<NX, NU>(0, 0).copy_from(&l.gamma_cmd);
+    gamma
+        .fixed_view_mut::<NX, NW>(0, NU)
+        .copy_from(&(l.psi * plant.b1.fixed_view::<NX, NW>(0, 0)));
+    for i in 0..NU {
+        phi[(NX + i, NX + i)] = l.decay;
+        gamma[(NX + i, i)] = l.lag_gain;
+    }
+    Some((phi, gamma))
+}
+
+/// The same hold as one 18 x 18 matrix ([`zoh`] of [`with_actuators`]): the firmware's
+/// method before the blocks, which the host checks [`discretized`] against.
+pub fn discretized_whole<T: Scalar>(
+    plant: &StateSpace<T, NU, NX>,
+) -> Option<(SMatrix<T, NA, NA>, SMatrix<T, NA, NB>)> {
+    let (a, b) = with_actuators(plant);
+    zoh(&a, &b, period::<T>())
+}
+
 /// The sampled-data loop: plant, sensors, their discretization, the controller, the state.
 #[derive(Clone, Copy)]
 pub struct Loop<T: Scalar> {
@@ -232,20 +299,9 @@ impl<T: Scalar> Loop<T> {
     }
 
     /// Discretizes the plant with its actuator lag at the sample period (zero-order hold of
-    /// `[u_cmd; w]`); false if it cannot be.
+    /// `[u_cmd; w]`, by blocks: [`lagged_hold`]); false if it cannot be.
     pub fn discretize(&mut self) -> bool {
-        let w: T = T::of(core::f64::consts::TAU * controller::ACTUATOR_HZ);
-        let mut a = SMatrix::<T, NA, NA>::zeros();
-        let mut b = SMatrix::<T, NA, NB>::zeros();
-        a.fixed_view_mut::<NX, NX>(0, 0).copy_from(&self.plant.a);
-        a.fixed_view_mut::<NX, NU>(0, NX).copy_from(&self.plant.b2);
-        b.fixed_view_mut::<NX, NW>(0, NU)
-            .copy_from(&self.plant.b1.fixed_view::<NX, NW>(0, 0));
-        for i in 0..NU {
-            a[(NX + i, NX + i)] = -w;
-            b[(NX + i, i)] = w;
-        }
-        match zoh(&a, &b, T::of(1.0 / controller::SAMPLE_HZ)) {
+        match discretized(&self.plant) {
             Some((phi, gamma)) => {
                 self.phi = phi;
                 self.gamma = gamma;

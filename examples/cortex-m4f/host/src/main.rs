@@ -13,21 +13,26 @@
 //!    generated code) at the two masses, around the same continuous controller, simulated
 //!    over the same scenario by `compute/build.rs`; every state within 1e-9 of its largest magnitude
 //!    over the run. Not bit-identical: the reference evaluator and the generated code round
-//!    differently (about 1e-15), and the library's dynamic ZOH stops its series once a term
-//!    is below rounding where the fixed-size one sums 20 terms; the closed loop carries those
+//!    differently (about 1e-15), and the library's dynamic ZOH sums the 18 x 18 series where
+//!    the firmware's holds the plant by blocks (part 4); the closed loop carries those
 //!    differences, so the bound leaves a margin of several orders of magnitude over them.
 //! 3. **f32 against f64**, for information, with a sanity bound: every state within 1e-3 of
 //!    its largest magnitude (24-bit significands through 400 steps of a loop whose poles lie
 //!    within 1e-5 of the unit circle).
+//! 4. **The zero-order hold by blocks** (`glimit::analysis::discrete::lagged_hold`, what the
+//!    firmware computes) against the same hold as one 18 x 18 matrix
+//!    (`glimit::analysis::discrete::zoh`, the firmware's method before it), at both masses:
+//!    f64 within 1e-12 and f32 within 1e-5 of f64, relative to each matrix's largest entry.
 //!
 //! Exit code 1 on any failure. Usage: glimit-firmware-host QEMU_OUTPUT
 
 use std::collections::BTreeMap;
 use std::process::ExitCode;
 
+use glimit::nalgebra::SMatrix;
 use glimit_firmware_compute::{
-    INITIAL, LIBRARY_TRAJECTORY, MASS_AFTER, MASS_BEFORE, MASS_CHANGE_AT, NZ, STEPS, Scalar,
-    controller, run,
+    INITIAL, LIBRARY_TRAJECTORY, MASS_AFTER, MASS_BEFORE, MASS_CHANGE_AT, NA, NB, NZ, STEPS,
+    Scalar, controller, discretized, discretized_whole, run,
 };
 
 /// What the firmware printed for one scalar.
@@ -133,6 +138,48 @@ fn worst(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// `max |a - b| / max |b|` over the hold's two matrices, `phi` and `gamma` each.
+fn hold_difference(ours: &Hold<f64>, theirs: &Hold<f64>) -> f64 {
+    let phi = (ours.0 - theirs.0).amax() / theirs.0.amax();
+    let gamma = (ours.1 - theirs.1).amax() / theirs.1.amax();
+    phi.max(gamma)
+}
+
+/// `(phi, gamma)` of the plant with its actuators.
+type Hold<T> = (SMatrix<T, NA, NA>, SMatrix<T, NA, NB>);
+
+/// Part 4: the firmware's zero-order hold, by blocks ([`discretized`]), against the same
+/// hold as one 18 x 18 matrix ([`discretized_whole`], the firmware's method before the
+/// blocks) at both payload masses: f64 within 1e-12, f32 within 1e-5 of f64 (relative to
+/// each matrix's largest entry).
+fn hold_ok() -> bool {
+    let mut ok = true;
+    for mass in [MASS_BEFORE, MASS_AFTER] {
+        let mut m64 = f64::model();
+        f64::set_mass(&mut m64, mass);
+        let mut m32 = f32::model();
+        f32::set_mass(&mut m32, mass as f32);
+        let (p64, p32) = (m64.state_space(), m32.state_space());
+        let (Some(blocks), Some(whole), Some(single)) = (
+            discretized(&p64),
+            discretized_whole(&p64),
+            discretized(&p32),
+        ) else {
+            println!("zoh at {mass} kg: the plant cannot be discretized: FAILS");
+            return false;
+        };
+        let f64_err = hold_difference(&blocks, &whole);
+        let f32_err = hold_difference(&(single.0.cast(), single.1.cast()), &blocks);
+        let pass = f64_err <= 1e-12 && f32_err <= 1e-5;
+        println!(
+            "zoh at {mass} kg, by blocks vs the 18 x 18 hold: f64 {f64_err:.1e} (bound 1e-12), f32 vs f64 {f32_err:.1e} (bound 1e-5){}",
+            if pass { "" } else { ": FAILS" }
+        );
+        ok &= pass;
+    }
+    ok
+}
+
 fn main() -> ExitCode {
     let path = std::env::args()
         .nth(1)
@@ -182,7 +229,7 @@ fn main() -> ExitCode {
         peak * 1e3,
         f64s[STEPS - 1][0] * 1e3
     );
-    ok &= lib_ok && f32_ok;
+    ok &= lib_ok && f32_ok && hold_ok();
     if ok {
         println!("host check: passed");
         ExitCode::SUCCESS
