@@ -290,13 +290,11 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
         Task::Case(n) => Parts::Case(Case::from_number(n).ok_or_else(|| fail(&"no such case"))?),
         Task::Freq => Parts::Freq,
     };
-    let output_error = |e: report::WriteError| match e {
-        report::WriteError::Output(path, e) => {
-            vec![format!("{}: cannot write the output: {e}", path.display())]
-        }
+    let write_error = |e: report::WriteError| match e {
+        report::WriteError::Output(path, e) => output_error(&path, &e),
         report::WriteError::Export(e) => fail(&e),
     };
-    report::preflight(parts, &dir).map_err(output_error)?;
+    report::preflight(parts, &dir).map_err(write_error)?;
     let started = std::time::SystemTime::now();
     let mut steps = cli::progress::Steps::new(parts.stages().len() + 1, args.sampling.timings);
     let options = Options {
@@ -311,7 +309,7 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
     let text = cli::summary::summary(&report, &file, &dir.display().to_string());
     let bytes = std::fs::read(&args.spec).map_err(|e| fail(&e))?;
     let meta = glimit::export::Meta::new(&spec.name, &file, &bytes);
-    report::write_all(&report, &meta, &text, &dir).map_err(output_error)?;
+    report::write_all(&report, &meta, &text, &dir).map_err(write_error)?;
     drop(steps);
     Ok(text + &files_written(&dir, started))
 }
@@ -442,6 +440,10 @@ fn model(args: &ModelArgs) -> Result<String, Vec<String>> {
         return Ok(human(&file, &reference, &matrices, &modes));
     }
     use glimit::export::{ExportError, Meta, Systems};
+    // The files are written after the design: check first that they can be.
+    for path in [&args.npz, &args.check_values].into_iter().flatten() {
+        probe_output(path)?;
+    }
     let contents = std::fs::read(&args.spec).map_err(|e| fail(&e))?;
     let meta = Meta {
         theta: args.theta.map_or([0.0; 3], |t| [t.x, t.y, t.z]),
@@ -455,10 +457,8 @@ fn model(args: &ModelArgs) -> Result<String, Vec<String>> {
     };
     let systems = Systems::new(&matrices, controller.as_ref().map(|(g, k)| (g, k)));
     let export = |e: ExportError| vec![format!("{file}: cannot export: {e}")];
-    let write = |path: &Path, bytes: &[u8]| {
-        std::fs::write(path, bytes)
-            .map_err(|e| vec![format!("{}: cannot write the output: {e}", path.display())])
-    };
+    let write =
+        |path: &Path, bytes: &[u8]| std::fs::write(path, bytes).map_err(|e| output_error(path, &e));
     if let Some(path) = &args.npz {
         write(
             path,
@@ -581,10 +581,40 @@ fn write_matrix(out: &mut String, name: &str, m: &DMatrix<f64>, suffix: &str) {
     }
 }
 
+/// A failed write of `path`, as the error line every command prints for it.
+fn output_error(path: &Path, e: &dyn std::fmt::Display) -> Vec<String> {
+    vec![format!("{}: cannot write the output: {e}", path.display())]
+}
+
+/// Fails now, with the error that writing `path` later would give, if it cannot be written
+/// (a missing directory, a directory in its place, no permission): so a command that
+/// designs or analyses first does not spend that time on an output it cannot write. The
+/// probe opens for appending (an existing file is left as it is) and removes a file it
+/// created.
+fn probe_output(path: &Path) -> Result<(), Vec<String>> {
+    let existed = path.exists();
+    match std::fs::OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(path)
+    {
+        Ok(_) => {
+            if !existed {
+                std::fs::remove_file(path).map_err(|e| output_error(path, &e))?;
+            }
+            Ok(())
+        }
+        Err(e) => Err(output_error(path, &e)),
+    }
+}
+
 /// `glimit robust`.
 fn robust_command(args: &RobustArgs) -> Result<String, Vec<String>> {
     let (spec, reference) = load_for_control(&args.spec, &args.set)?;
     let file = args.spec.display().to_string();
+    if let Some(path) = &args.mu_samples {
+        probe_output(path)?;
+    }
     let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
     let mut steps = cli::progress::Steps::new(Parts::Robust.stages().len(), args.sampling.timings);
     let options = Options {
@@ -602,8 +632,7 @@ fn robust_command(args: &RobustArgs) -> Result<String, Vec<String>> {
     if let Some(path) = &args.mu_samples {
         let text =
             glimit::export::mu_samples(reference.config(), &r.assessment).map_err(|e| fail(&e))?;
-        std::fs::write(path, text)
-            .map_err(|e| vec![format!("{}: cannot write the output: {e}", path.display())])?;
+        std::fs::write(path, text).map_err(|e| output_error(path, &e))?;
     }
     if args.json {
         return Ok(glimit::export::controller_json(

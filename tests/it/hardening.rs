@@ -811,6 +811,48 @@ fn output_errors_name_the_output_not_the_spec() {
 }
 
 #[test]
+fn an_unwritable_export_fails_before_the_design() {
+    // `model --npz/--check-values` design first and write after. On a one-module spec the
+    // design fails with its own error; that the unwritable path's error comes instead shows
+    // the path was checked first, and the writable path on the same spec shows the design
+    // would otherwise have run. (`robust --mu-samples` probes the same way, but a spec its
+    // design rejects is rejected by its loading already, before either.)
+    let dir = temp_dir("export-first");
+    let spec = dir.join("one-module.toml");
+    std::fs::write(&spec, with_modules(1)).unwrap();
+    let spec = spec.to_string_lossy().into_owned();
+    let missing = dir.join("missing-dir").join("x.out");
+    let written = dir.join("x.out");
+    let design_error = "1 module gives 2 actuator inputs, fewer than the 6 DOF";
+    for (command, flag) in [("model", "--npz"), ("model", "--check-values")] {
+        for (path, writable) in [(&missing, false), (&written, true)] {
+            let args = [command, &spec, flag, &path.to_string_lossy()].map(str::to_string);
+            let (out, _) = run_checked(&args);
+            let stderr = String::from_utf8(out.stderr).unwrap();
+            assert_eq!(out.status.code(), Some(2), "{command} {flag}: {stderr}");
+            let path_error = format!("error: {}: cannot write the output: ", path.display());
+            if writable {
+                assert!(stderr.contains(design_error), "{command} {flag}: {stderr}");
+                assert!(!path.exists(), "{command} {flag}: the probe left a file");
+            } else {
+                assert!(
+                    stderr.starts_with(&path_error),
+                    "{command} {flag}: {stderr}"
+                );
+                assert!(!stderr.contains(design_error), "{command} {flag}: {stderr}");
+            }
+        }
+    }
+    // An existing file is probed without being truncated (the write replaces it later).
+    std::fs::write(&written, "kept").unwrap();
+    let args = ["model", &spec, "--npz", &written.to_string_lossy()].map(str::to_string);
+    let (out, _) = run_checked(&args);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(&written).unwrap(), "kept");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn an_output_in_the_way_fails_before_anything_is_computed_or_written() {
     // The report computes first and writes after; a directory standing where its last file
     // (summary.txt) goes must stop it before the analysis, not after: no case file appears.
