@@ -69,6 +69,14 @@ struct DesignArgs {
     /// Give a runtime parameter a value; repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     set: Vec<(String, f64)>,
+    /// Also the trade-off: the design again with the travel limit and the unmodelled
+    /// dynamics' frequency each tightened and loosened (a full design per value, minutes),
+    /// where the goal becomes reachable, `tradeoff.csv` and `tradeoff.svg`/`.png`.
+    #[arg(long)]
+    tradeoff: bool,
+    /// Where `--tradeoff` writes its files [default: target/glimit-tradeoff/SPEC_STEM].
+    #[arg(long, value_name = "DIR", requires = "tradeoff")]
+    out: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -659,6 +667,55 @@ fn design_command(args: &DesignArgs) -> Result<String, Vec<String>> {
         let _ = writeln!(out, "{line}");
     }
     out.push_str(&robust::control_table(&d.gains));
+    if args.tradeoff {
+        out.push('\n');
+        out.push_str(&tradeoff(args, &spec, &reference)?);
+    }
+    Ok(out)
+}
+
+/// `glimit design --tradeoff`: the library's fronts, their lines and files.
+fn tradeoff(args: &DesignArgs, spec: &Spec, reference: &Reference) -> Result<String, Vec<String>> {
+    let file = args.spec.display().to_string();
+    let stem = args
+        .spec
+        .file_stem()
+        .map_or("spec".into(), |s| s.to_string_lossy().into_owned());
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("target/glimit-tradeoff").join(&stem));
+    std::fs::create_dir_all(&dir).map_err(|e| {
+        vec![format!(
+            "{}: cannot create the output directory: {e}",
+            dir.display()
+        )]
+    })?;
+    for name in report::tradeoff::FILES {
+        probe_output(&dir.join(name))?;
+    }
+    let mut steps = cli::progress::Steps::new(20, false);
+    let fronts = Report::tradeoff(spec, reference, &mut |axis, value| {
+        steps.start(&format!("designing at {} = {value:.4e}", axis.key()));
+    })
+    .map_err(|e| vec![format!("{file}: {e}")])?;
+    drop(steps);
+    let caption = format!(
+        "{}: the default controller, designed at each value",
+        spec.name
+    );
+    report::tradeoff::write(&fronts, &dir, &caption).map_err(|e| output_error(&dir, &e))?;
+    let mut out = String::new();
+    for line in report::tradeoff::lines(&fronts) {
+        let _ = writeln!(out, "{line}");
+    }
+    let _ = writeln!(
+        out,
+        "wrote {}",
+        report::tradeoff::FILES
+            .map(|f| dir.join(f).display().to_string())
+            .join(", ")
+    );
     Ok(out)
 }
 

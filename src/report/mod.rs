@@ -14,6 +14,7 @@
 mod decimate;
 pub mod noise;
 mod plot;
+pub mod tradeoff;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -284,3 +284,95 @@ fn the_design_table_sets_the_constraints_and_rejects_values_out_of_range() {
         );
     }
 }
+
+/// The one-point set of [`one_point`] as a spec and its model.
+fn one_point_spec(extra: &str) -> (Spec, Reference) {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml"),
+    )
+    .unwrap()
+        + "\n[robustness]\nstiffness = [1, 1]\ndamping = [1, 1]\nactuator_gain = [1, 1]\nmass = [1, 1]\ncm_offset = 0\n"
+        + extra;
+    let spec = Spec::parse("one-point.toml", &text).unwrap();
+    let reference = Reference::new(spec.resolve_with(&[]).unwrap()).unwrap();
+    (spec, reference)
+}
+
+#[test]
+fn the_tradeoff_brackets_where_the_goal_becomes_reachable_and_each_side_is_what_it_says() {
+    use glimit::analysis::robust::design::tradeoff::{Axis, BISECTIONS, Reachable, tradeoff};
+    // 1 micrometre of travel no controller of the family meets; 10 mm it does (the test
+    // above). The front brackets the change and bisects it.
+    let (spec, reference) = one_point_spec("");
+    let ranges = spec.ranges();
+    let constraints = spec.constraints(&ranges);
+    let mut seen = Vec::new();
+    let front = tradeoff(
+        reference.config(),
+        &ranges,
+        &constraints,
+        Axis::TravelLimit,
+        &[0.010, 1e-6],
+        &mut |axis, v| seen.push((axis, v)),
+    )
+    .unwrap()
+    .unwrap();
+    assert_eq!(seen.len(), 2 + BISECTIONS);
+    assert_eq!(front.points.len(), 2 + BISECTIONS);
+    assert_eq!(
+        front.points.iter().filter(|p| p.bisection).count(),
+        BISECTIONS
+    );
+    assert!(front.points.windows(2).all(|w| w[0].value < w[1].value));
+    let Reachable::From {
+        value,
+        below: Some(below),
+    } = front.reachable
+    else {
+        panic!("{:?}", front.reachable)
+    };
+    assert!(
+        1e-6 <= below && below < value && value <= 0.010,
+        "{below} {value}"
+    );
+    // The bracket has shrunk by the bisections: from 1e4 in ratio to its eighth root.
+    assert!(value / below < 1e4f64.powf(0.5f64.powi(BISECTIONS as i32)) * 1.0001);
+    let at = |v: f64| front.points.iter().find(|p| p.value == v).unwrap();
+    assert!(at(value).meets() && !at(below).meets());
+    // Each side, judged apart from the design: the robust analysis of the gains designed at
+    // each end, with the travel limit at that end.
+    let judged = |v: f64| {
+        let g = at(v).gains;
+        let extra = format!(
+            "travel_limit = {v:e}\n\n[control]\nposition_hz = {:e}\nacceleration_hz = {:e}\nleak_hz = {:e}\ncancellation = {:e}\n",
+            g.position_hz, g.acceleration_hz, g.leak_hz, g.cancellation
+        );
+        let (spec, reference) = one_point_spec(&extra);
+        let r = Report::run(
+            &spec,
+            &reference,
+            Parts::Robust,
+            Options { draws: 20, seed: 1 },
+            &mut |_| {},
+        )
+        .unwrap();
+        r.robustness.unwrap().verdict
+    };
+    assert!(matches!(judged(value), Verdict::MeetsRobustly { .. }));
+    assert!(!matches!(judged(below), Verdict::MeetsRobustly { .. }));
+    // The unmodelled dynamics switched off: that axis does not exist.
+    let off = glimit::analysis::robust::Constraints {
+        unmodelled: None,
+        ..constraints
+    };
+    let none = tradeoff(
+        reference.config(),
+        &ranges,
+        &off,
+        Axis::UnmodelledHz,
+        &[10.0],
+        &mut |_, _| panic!("no design without the axis"),
+    )
+    .unwrap();
+    assert!(none.is_none());
+}

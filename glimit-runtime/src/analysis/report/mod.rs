@@ -39,6 +39,7 @@ pub use warnings::{CONDITION_WARNING, Warning, model_warnings, spec_warnings, wa
 use crate::analysis::cases::{Case, RunError, run};
 use crate::analysis::control::Gains;
 use crate::analysis::modes::{Mode, ModesError};
+use crate::analysis::robust::design::tradeoff::{Axis, Front, tradeoff};
 use crate::analysis::robust::design::{Bound, constraints_of};
 use crate::analysis::robust::{AssessStage, Design, DesignError, UncertaintySet, assess_observed};
 use crate::error::ModelError;
@@ -196,6 +197,36 @@ impl Report {
             &ranges,
             &spec.constraints(&ranges),
         )?)
+    }
+
+    /// The trade-off of the default design for `spec` along each declared axis
+    /// ([`Axis::TravelLimit`], then [`Axis::UnmodelledHz`] unless the unmodelled dynamics
+    /// are off), at the axis' default ratios to its declared value (`glimit design
+    /// --tradeoff`). `progress` is called before each design.
+    pub fn tradeoff(
+        spec: &Spec,
+        reference: &Reference,
+        progress: &mut dyn FnMut(Axis, f64),
+    ) -> Result<Vec<Front>, ReportError> {
+        let ranges = spec.ranges();
+        let constraints = spec.constraints(&ranges);
+        let mut fronts = Vec::new();
+        for axis in [Axis::TravelLimit, Axis::UnmodelledHz] {
+            let Some(declared) = axis.declared(&constraints) else {
+                continue;
+            };
+            let values: Vec<f64> = axis.ratios().iter().map(|r| r * declared).collect();
+            let front = tradeoff(
+                reference.config(),
+                &ranges,
+                &constraints,
+                axis,
+                &values,
+                progress,
+            )?;
+            fronts.extend(front);
+        }
+        Ok(fronts)
     }
 
     /// Runs `parts` of the analysis of `spec`, whose resolved model is `reference`, calling

@@ -29,6 +29,7 @@
 
 mod checks;
 pub mod simplex;
+pub mod tradeoff;
 
 use alloc::vec::Vec;
 
