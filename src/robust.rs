@@ -79,23 +79,9 @@ pub fn bound_text(b: &Bound) -> String {
     }
 }
 
-/// The design's lines: what it reached, what holds it back, what it met.
-pub fn design_lines(d: &Design) -> Vec<String> {
-    let list = |bounds: Vec<&Bound>| {
-        if bounds.is_empty() {
-            String::from("none")
-        } else {
-            bounds
-                .into_iter()
-                .map(bound_text)
-                .collect::<Vec<_>>()
-                .join(", ")
-        }
-    };
-    let unstable = d
-        .constraints
-        .iter()
-        .any(|b| b.constraint == Constraint::Stability && b.violated());
+/// The design line's two figures: what the search reached over the set, and the nominal
+/// margin (or why there is none).
+fn reached_text(d: &Design, unstable: bool) -> (String, String) {
     let reached = if unstable {
         format!(
             "no candidate keeps every plant of the set stable ({} plants checked; the other constraints are not checked then)",
@@ -113,6 +99,27 @@ pub fn design_lines(d: &Design) -> Vec<String> {
     } else {
         String::from("the nominal loop has no margin: unstable or a pole on the axis")
     };
+    (reached, nominal)
+}
+
+/// The design's lines: what it reached, what holds it back, what it met.
+pub fn design_lines(d: &Design) -> Vec<String> {
+    let list = |bounds: Vec<&Bound>| {
+        if bounds.is_empty() {
+            String::from("none")
+        } else {
+            bounds
+                .into_iter()
+                .map(bound_text)
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    };
+    let unstable = d
+        .constraints
+        .iter()
+        .any(|b| b.constraint == Constraint::Stability && b.violated());
+    let (reached, nominal) = reached_text(d, unstable);
     let mut out = vec![format!(
         "design: {reached} ({nominal}); {} evaluations in {} round{}{}",
         d.evaluations,

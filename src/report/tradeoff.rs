@@ -6,6 +6,7 @@ use std::path::Path;
 
 use glimit::analysis::robust::design::tradeoff::{Axis, Front, Point, Reachable};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::Error;
@@ -271,11 +272,24 @@ where
         [(x_lo, 0.0), (x_hi, 0.0)],
         s.style(BLACK.stroke_width(1)),
     ))?;
+    draw_points(f, &xs, &mut chart, s)
+}
+
+/// The designs (filled where they meet every constraint) and the front, at `xs`.
+fn draw_points<DB: DrawingBackend>(
+    f: &Front,
+    xs: &[f64],
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    s: Scale,
+) -> Result<(), Error>
+where
+    DB::ErrorType: 'static,
+{
     let design = colour(0).stroke_width(2);
     let points: Vec<(f64, f64, bool)> = f
         .points
         .iter()
-        .zip(&xs)
+        .zip(xs)
         .filter(|(p, _)| p.margin_db.is_finite())
         .map(|(p, x)| (*x, p.margin_db, p.feasible))
         .collect();
@@ -300,7 +314,7 @@ where
     let front: Vec<(f64, f64)> = f
         .front()
         .into_iter()
-        .zip(&xs)
+        .zip(xs)
         .filter_map(|(m, x)| m.filter(|m| m.is_finite()).map(|m| (*x, m)))
         .collect();
     chart.draw_series(LineSeries::new(front, s.style(colour(3).stroke_width(3))))?;
