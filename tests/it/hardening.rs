@@ -315,6 +315,11 @@ fn outcome_as_expected(args: &[String], out: &Output) -> Result<(), String> {
                 return wrong(&format!("exit 0 with `verdict: {verdict}`"));
             }
         }
+        (Expected::Verdict(_), "design") => {
+            if code != Some(0) || !stdout.contains("\n[control]\n") {
+                return wrong("exit 0 with a [control] table");
+            }
+        }
         (Expected::Verdict(_), _) => {
             if code != Some(0) || !stdout.contains(": linear vs nonlinear") {
                 return wrong("exit 0 with the case's line");
@@ -370,60 +375,19 @@ fn the_corpus_check_fails_a_clean_error_where_a_verdict_is_expected_and_the_reve
     assert!(outcome_as_expected(&case_1, &output(2, "", error)).is_err());
 }
 
-/// Every command on every spec of the corpus, two at a time.
-#[test]
-#[ignore = "slow tier (the extreme corpus through every command, 119 runs of the binary): cargo test --workspace -- --ignored"]
-fn every_command_finishes_on_extreme_specs_without_non_finite_results() {
-    let dir = temp_dir("corpus");
-    let mut jobs: Vec<Vec<String>> = Vec::new();
-    for (stem, text) in corpus() {
-        let path = dir.join(format!("{stem}.toml"));
-        std::fs::write(&path, text).unwrap();
-        let spec = path.to_string_lossy().into_owned();
-        let out = |what: &str| {
-            dir.join(format!("out-{stem}-{what}"))
-                .to_string_lossy()
-                .into_owned()
-        };
-        jobs.push(vec!["model".into(), spec.clone()]);
-        // A small Monte Carlo: the point is that every command finishes.
-        jobs.push(vec![
-            "report".into(),
-            spec.clone(),
-            "--out".into(),
-            out("report"),
-            "--draws".into(),
-            "100".into(),
-        ]);
-        jobs.push(vec![
-            "freq".into(),
-            spec.clone(),
-            "--out".into(),
-            out("freq"),
-            "--draws".into(),
-            "100".into(),
-        ]);
-        jobs.push(vec![
-            "robust".into(),
-            spec.clone(),
-            "--draws".into(),
-            "100".into(),
-        ]);
-        for case in ["1", "2", "3"] {
-            jobs.push(vec![
-                "simulate".into(),
-                spec.clone(),
-                "--case".into(),
-                case.into(),
-                "--out".into(),
-                out(&format!("case{case}")),
-            ]);
-        }
-    }
+/// What one run of the corpus gave: its time, exit code, command line and first stderr line.
+type Timed = (Duration, Option<i32>, String, String);
+
+/// What [`run_jobs`] gives: each job's arguments and output, in the order they finished,
+/// their times, and the failures.
+type Ran = (Vec<(Vec<String>, Output)>, Vec<Timed>, Vec<String>);
+
+/// Runs `jobs` two at a time, each checked by [`run_checked`] and [`outcome_as_expected`].
+fn run_jobs(jobs: &[Vec<String>]) -> Ran {
     let next = AtomicUsize::new(0);
+    let outputs = Mutex::new(Vec::new());
     let times = Mutex::new(Vec::new());
     let failures = Mutex::new(Vec::new());
-    let start = Instant::now();
     std::thread::scope(|s| {
         for _ in 0..2 {
             s.spawn(|| {
@@ -442,7 +406,8 @@ fn every_command_finishes_on_extreme_specs_without_non_finite_results() {
                                 out.status.code(),
                                 args.join(" "),
                                 first,
-                            ))
+                            ));
+                            outputs.lock().unwrap().push((args.clone(), out));
                         }
                         Err(e) => {
                             let message = e
@@ -457,12 +422,107 @@ fn every_command_finishes_on_extreme_specs_without_non_finite_results() {
             });
         }
     });
-    let mut times = times.into_inner().unwrap();
+    (
+        outputs.into_inner().unwrap(),
+        times.into_inner().unwrap(),
+        failures.into_inner().unwrap(),
+    )
+}
+
+/// The `[control]` table `glimit design` printed (from its header to the end).
+fn control_table(stdout: &str) -> Option<&str> {
+    stdout.find("[control]\n").map(|at| &stdout[at..])
+}
+
+/// Every command on every spec of the corpus, two at a time. `design` first, on each spec
+/// with no `[control]` of its own: it is designed once by `glimit design` (and again by
+/// `report`, which designs as a user's report does), and `freq`, `robust` and the cases then
+/// run on it with the designed `[control]` table appended (the same controller: the design
+/// rounds its gains to the digits the table prints) instead of designing it again each.
+#[test]
+#[ignore = "slow tier (the extreme corpus through every command, 126 runs of the binary): cargo test --workspace -- --ignored"]
+fn every_command_finishes_on_extreme_specs_without_non_finite_results() {
+    let dir = temp_dir("corpus");
+    let designed_dir = dir.join("designed");
+    std::fs::create_dir_all(&designed_dir).unwrap();
+    let corpus = corpus();
+    let start = Instant::now();
+    let mut designs = Vec::new();
+    for (stem, text) in &corpus {
+        let path = dir.join(format!("{stem}.toml"));
+        std::fs::write(&path, text).unwrap();
+        if !text.contains("[control]") {
+            designs.push(vec!["design".into(), path.to_string_lossy().into_owned()]);
+        }
+    }
+    let (outputs, mut times, mut failures) = run_jobs(&designs);
+    let mut jobs: Vec<Vec<String>> = Vec::new();
+    for (stem, text) in &corpus {
+        let spec = dir
+            .join(format!("{stem}.toml"))
+            .to_string_lossy()
+            .into_owned();
+        let designed = outputs
+            .iter()
+            .find(|(args, _)| args[1] == spec)
+            .and_then(|(_, out)| control_table(std::str::from_utf8(&out.stdout).ok()?));
+        // The spec the commands after the design run on.
+        let then = match designed {
+            Some(table) => {
+                let path = designed_dir.join(format!("{stem}.toml"));
+                std::fs::write(&path, format!("{text}\n{table}")).unwrap();
+                path.to_string_lossy().into_owned()
+            }
+            None => spec.clone(),
+        };
+        let out = |what: &str| {
+            dir.join(format!("out-{stem}-{what}"))
+                .to_string_lossy()
+                .into_owned()
+        };
+        jobs.push(vec!["model".into(), spec.clone()]);
+        // A small Monte Carlo: the point is that every command finishes.
+        jobs.push(vec![
+            "report".into(),
+            spec.clone(),
+            "--out".into(),
+            out("report"),
+            "--draws".into(),
+            "100".into(),
+        ]);
+        jobs.push(vec![
+            "freq".into(),
+            then.clone(),
+            "--out".into(),
+            out("freq"),
+            "--draws".into(),
+            "100".into(),
+        ]);
+        jobs.push(vec![
+            "robust".into(),
+            then.clone(),
+            "--draws".into(),
+            "100".into(),
+        ]);
+        for case in ["1", "2", "3"] {
+            jobs.push(vec![
+                "simulate".into(),
+                then.clone(),
+                "--case".into(),
+                case.into(),
+                "--out".into(),
+                out(&format!("case{case}")),
+            ]);
+        }
+    }
+    let (_, more_times, more_failures) = run_jobs(&jobs);
+    times.extend(more_times);
+    failures.extend(more_failures);
     times.sort_by_key(|t| std::cmp::Reverse(t.0));
     let errors = times.iter().filter(|t| t.1 == Some(2)).count();
     println!(
         "{} commands in {:.1} s ({} exited with 2); the longest:",
-        jobs.len(),
+        designs.len() + jobs.len(),
         start.elapsed().as_secs_f64(),
         errors
     );
@@ -478,7 +538,6 @@ fn every_command_finishes_on_extreme_specs_without_non_finite_results() {
     for (_, _, cmd, first) in times.iter().filter(|t| t.1 == Some(2)) {
         println!("  glimit {}\n    {}", short(cmd), short(first));
     }
-    let failures = failures.into_inner().unwrap();
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
     std::fs::remove_dir_all(&dir).ok();
 }
