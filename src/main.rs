@@ -270,14 +270,15 @@ enum Task {
 
 /// `--out`, or `target/glimit-report/<spec name>/`, created.
 fn output_dir(args: &ReportArgs) -> Result<PathBuf, Vec<String>> {
-    let stem = args
-        .spec
+    created_dir(&args.spec, args.out.as_deref(), "target/glimit-report")
+}
+
+/// `out`, or `ROOT/<spec file stem>/`, created.
+fn created_dir(spec: &Path, out: Option<&Path>, root: &str) -> Result<PathBuf, Vec<String>> {
+    let stem = spec
         .file_stem()
         .map_or("spec".into(), |s| s.to_string_lossy().into_owned());
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| Path::new("target/glimit-report").join(&stem));
+    let dir = out.map_or_else(|| Path::new(root).join(&stem), Path::to_path_buf);
     std::fs::create_dir_all(&dir).map_err(|e| {
         vec![format!(
             "{}: cannot create the output directory: {e}",
@@ -677,20 +678,7 @@ fn design_command(args: &DesignArgs) -> Result<String, Vec<String>> {
 /// `glimit design --tradeoff`: the library's fronts, their lines and files.
 fn tradeoff(args: &DesignArgs, spec: &Spec, reference: &Reference) -> Result<String, Vec<String>> {
     let file = args.spec.display().to_string();
-    let stem = args
-        .spec
-        .file_stem()
-        .map_or("spec".into(), |s| s.to_string_lossy().into_owned());
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| Path::new("target/glimit-tradeoff").join(&stem));
-    std::fs::create_dir_all(&dir).map_err(|e| {
-        vec![format!(
-            "{}: cannot create the output directory: {e}",
-            dir.display()
-        )]
-    })?;
+    let dir = created_dir(&args.spec, args.out.as_deref(), "target/glimit-tradeoff")?;
     for name in report::tradeoff::FILES {
         probe_output(&dir.join(name))?;
     }

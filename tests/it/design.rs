@@ -130,14 +130,7 @@ fn the_unmodelled_bound_is_below_one_exactly_where_no_realisation_destabilises()
 /// The reference spec's model with the set shrunk to its nominal point (every range a
 /// single value), so that each design is quick, and `extra` appended.
 fn one_point(extra: &str) -> Report {
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml"),
-    )
-    .unwrap()
-        + "\n[robustness]\nstiffness = [1, 1]\ndamping = [1, 1]\nactuator_gain = [1, 1]\nmass = [1, 1]\ncm_offset = 0\n"
-        + extra;
-    let spec = Spec::parse("one-point.toml", &text).unwrap();
-    let reference = Reference::new(spec.resolve_with(&[]).unwrap()).unwrap();
+    let (spec, reference) = one_point_spec(extra);
     Report::run(
         &spec,
         &reference,
@@ -285,7 +278,8 @@ fn the_design_table_sets_the_constraints_and_rejects_values_out_of_range() {
     }
 }
 
-/// The one-point set of [`one_point`] as a spec and its model.
+/// The reference spec with the set shrunk to its nominal point and `extra` appended, and its
+/// model.
 fn one_point_spec(extra: &str) -> (Spec, Reference) {
     let text = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml"),
@@ -347,16 +341,7 @@ fn the_tradeoff_brackets_where_the_goal_becomes_reachable_and_each_side_is_what_
             "travel_limit = {v:e}\n\n[control]\nposition_hz = {:e}\nacceleration_hz = {:e}\nleak_hz = {:e}\ncancellation = {:e}\n",
             g.position_hz, g.acceleration_hz, g.leak_hz, g.cancellation
         );
-        let (spec, reference) = one_point_spec(&extra);
-        let r = Report::run(
-            &spec,
-            &reference,
-            Parts::Robust,
-            Options { draws: 20, seed: 1 },
-            &mut |_| {},
-        )
-        .unwrap();
-        r.robustness.unwrap().verdict
+        one_point(&extra).robustness.unwrap().verdict
     };
     assert!(matches!(judged(value), Verdict::MeetsRobustly { .. }));
     assert!(!matches!(judged(below), Verdict::MeetsRobustly { .. }));
