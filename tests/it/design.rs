@@ -333,6 +333,12 @@ fn the_tradeoff_brackets_where_the_goal_becomes_reachable_and_each_side_is_what_
     assert!(value / below < 1e4f64.powf(0.5f64.powi(BISECTIONS as i32)) * 1.0001);
     let at = |v: f64| front.points.iter().find(|p| p.value == v).unwrap();
     assert!(at(value).meets() && !at(below).meets());
+    // At the declared value (the spec's 10 mm) the point is the design itself.
+    assert_eq!(constraints.travel_limit, 0.010);
+    assert_eq!(
+        at(0.010).gains,
+        Report::design(&spec, &reference).unwrap().gains
+    );
     // Each side, judged apart from the design: the robust analysis of the gains designed at
     // each end, with the travel limit at that end.
     let judged = |v: f64| {
