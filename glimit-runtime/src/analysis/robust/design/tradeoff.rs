@@ -140,27 +140,12 @@ impl Front {
     /// The front at each point: the best margin of a feasible design at that value or a
     /// tighter one (`None` until one is feasible), beside the points.
     pub fn front(&self) -> Vec<Option<f64>> {
-        let mut best: Option<f64> = None;
-        self.points
-            .iter()
-            .map(|p| {
-                if p.feasible && best.is_none_or(|b| p.margin_db > b) {
-                    best = Some(p.margin_db);
-                }
-                best
-            })
-            .collect()
+        front_of(&self.points)
     }
 
     /// [`Reachable`] of `points` (sorted by value), from the front.
     fn reachable(points: &[Point]) -> Reachable {
-        let probe = Front {
-            axis: Axis::TravelLimit,
-            declared: f64::NAN,
-            points: points.to_vec(),
-            reachable: Reachable::Nowhere { best_db: None },
-        };
-        let front = probe.front();
+        let front = front_of(points);
         match front.iter().position(|m| m.is_some_and(|m| m >= 0.0)) {
             Some(i) => Reachable::From {
                 value: points[i].value,
@@ -171,6 +156,20 @@ impl Front {
             },
         }
     }
+}
+
+/// [`Front::front`] of `points` (sorted by value).
+fn front_of(points: &[Point]) -> Vec<Option<f64>> {
+    let mut best: Option<f64> = None;
+    points
+        .iter()
+        .map(|p| {
+            if p.feasible && best.is_none_or(|b| p.margin_db > b) {
+                best = Some(p.margin_db);
+            }
+            best
+        })
+        .collect()
 }
 
 /// The trade-off along `axis`: the design at each of `values` (any order; sorted), then
