@@ -20,6 +20,8 @@ use glimit::analysis::modes::Mode;
 use glimit::analysis::report::{
     Options, Parts, Report, layout_errors, model_warnings, spec_warnings,
 };
+use glimit::analysis::robust::Design;
+use glimit::analysis::robust::design::tradeoff;
 use glimit::spec::Spec;
 use glimit::{Matrices, Reference};
 use nalgebra::{DMatrix, Vector3};
@@ -661,6 +663,16 @@ fn robust_command(args: &RobustArgs) -> Result<String, Vec<String>> {
 fn design_command(args: &DesignArgs) -> Result<String, Vec<String>> {
     let (spec, reference) = load_for_control(&args.spec, &args.set)?;
     let file = args.spec.display().to_string();
+    // The trade-off's files are written after every design: check first that they can be.
+    let tradeoff_dir = if args.tradeoff {
+        let dir = created_dir(&args.spec, args.out.as_deref(), "target/glimit-tradeoff")?;
+        for name in report::tradeoff::FILES {
+            probe_output(&dir.join(name))?;
+        }
+        Some(dir)
+    } else {
+        None
+    };
     let d = Report::design(&spec, &reference).map_err(|e| vec![format!("{file}: {e}")])?;
     let mut out = String::new();
     let _ = writeln!(out, "{} ({file})", spec.name);
@@ -668,22 +680,24 @@ fn design_command(args: &DesignArgs) -> Result<String, Vec<String>> {
         let _ = writeln!(out, "{line}");
     }
     out.push_str(&robust::control_table(&d.gains));
-    if args.tradeoff {
+    if let Some(dir) = tradeoff_dir {
         out.push('\n');
-        out.push_str(&tradeoff(args, &spec, &reference)?);
+        out.push_str(&tradeoff(&file, &dir, &spec, &reference, &d)?);
     }
     Ok(out)
 }
 
-/// `glimit design --tradeoff`: the library's fronts, their lines and files.
-fn tradeoff(args: &DesignArgs, spec: &Spec, reference: &Reference) -> Result<String, Vec<String>> {
-    let file = args.spec.display().to_string();
-    let dir = created_dir(&args.spec, args.out.as_deref(), "target/glimit-tradeoff")?;
-    for name in report::tradeoff::FILES {
-        probe_output(&dir.join(name))?;
-    }
-    let mut steps = cli::progress::Steps::new(20, false);
-    let fronts = Report::tradeoff(spec, reference, &mut |axis, value| {
+/// `glimit design --tradeoff`: the library's fronts (`d`, the design at the declared
+/// constraints, stands for their values), their lines and files in `dir`.
+fn tradeoff(
+    file: &str,
+    dir: &Path,
+    spec: &Spec,
+    reference: &Reference,
+    d: &Design,
+) -> Result<String, Vec<String>> {
+    let mut steps = cli::progress::Steps::new(tradeoff::most_designs(), false);
+    let fronts = Report::tradeoff(spec, reference, d, &mut |axis, value| {
         steps.start(&format!("designing at {} = {value:.4e}", axis.key()));
     })
     .map_err(|e| vec![format!("{file}: {e}")])?;
@@ -692,7 +706,7 @@ fn tradeoff(args: &DesignArgs, spec: &Spec, reference: &Reference) -> Result<Str
         "{}: the default controller, designed at each value",
         spec.name
     );
-    report::tradeoff::write(&fronts, &dir, &caption).map_err(|e| output_error(&dir, &e))?;
+    report::tradeoff::write(&fronts, dir, &caption).map_err(|e| output_error(dir, &e))?;
     let mut out = String::new();
     for line in report::tradeoff::lines(&fronts) {
         let _ = writeln!(out, "{line}");

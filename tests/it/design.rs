@@ -307,6 +307,7 @@ fn the_tradeoff_brackets_where_the_goal_becomes_reachable_and_each_side_is_what_
         &constraints,
         Axis::TravelLimit,
         &[0.010, 1e-6],
+        None,
         &mut |axis, v| seen.push((axis, v)),
     )
     .unwrap()
@@ -333,12 +334,24 @@ fn the_tradeoff_brackets_where_the_goal_becomes_reachable_and_each_side_is_what_
     assert!(value / below < 1e4f64.powf(0.5f64.powi(BISECTIONS as i32)) * 1.0001);
     let at = |v: f64| front.points.iter().find(|p| p.value == v).unwrap();
     assert!(at(value).meets() && !at(below).meets());
-    // At the declared value (the spec's 10 mm) the point is the design itself.
+    // At the declared value (the spec's 10 mm) the point is the design itself; given that
+    // design, the trade-off takes it instead of designing again.
     assert_eq!(constraints.travel_limit, 0.010);
-    assert_eq!(
-        at(0.010).gains,
-        Report::design(&spec, &reference).unwrap().gains
-    );
+    let declared = Report::design(&spec, &reference).unwrap();
+    assert_eq!(at(0.010).gains, declared.gains);
+    let reused = tradeoff(
+        reference.config(),
+        &ranges,
+        &constraints,
+        Axis::TravelLimit,
+        &[0.010],
+        Some(&declared),
+        &mut |_, v| panic!("designed again at {v}"),
+    )
+    .unwrap()
+    .unwrap();
+    assert_eq!(reused.points[0].gains, declared.gains);
+    assert_eq!(reused.points[0].margin_db, declared.margin_db);
     // Each side, judged apart from the design: the robust analysis of the gains designed at
     // each end, with the travel limit at that end.
     let judged = |v: f64| {
@@ -362,6 +375,7 @@ fn the_tradeoff_brackets_where_the_goal_becomes_reachable_and_each_side_is_what_
         &off,
         Axis::UnmodelledHz,
         &[10.0],
+        None,
         &mut |_, _| panic!("no design without the axis"),
     )
     .unwrap();

@@ -39,7 +39,7 @@ pub use warnings::{CONDITION_WARNING, Warning, model_warnings, spec_warnings, wa
 use crate::analysis::cases::{Case, RunError, run};
 use crate::analysis::control::Gains;
 use crate::analysis::modes::{Mode, ModesError};
-use crate::analysis::robust::design::tradeoff::{Axis, Front, tradeoff};
+use crate::analysis::robust::design::tradeoff::{AXES, Axis, Front, tradeoff};
 use crate::analysis::robust::design::{Bound, constraints_of};
 use crate::analysis::robust::{AssessStage, Design, DesignError, UncertaintySet, assess_observed};
 use crate::error::ModelError;
@@ -200,18 +200,21 @@ impl Report {
     }
 
     /// The trade-off of the default design for `spec` along each declared axis
-    /// ([`Axis::TravelLimit`], then [`Axis::UnmodelledHz`] unless the unmodelled dynamics
-    /// are off), at the axis' default ratios to its declared value (`glimit design
-    /// --tradeoff`). `progress` is called before each design.
+    /// ([`AXES`]: the unmodelled dynamics' only when they are on), at the axis' default
+    /// ratios to its declared value (`glimit design --tradeoff`). `design` is
+    /// [`Report::design`] of `spec`, which stands for the declared values. `progress` is
+    /// called before each design, at most
+    /// [`most_designs`](crate::analysis::robust::design::tradeoff::most_designs) times.
     pub fn tradeoff(
         spec: &Spec,
         reference: &Reference,
+        design: &Design,
         progress: &mut dyn FnMut(Axis, f64),
     ) -> Result<Vec<Front>, ReportError> {
         let ranges = spec.ranges();
         let constraints = spec.constraints(&ranges);
         let mut fronts = Vec::new();
-        for axis in [Axis::TravelLimit, Axis::UnmodelledHz] {
+        for axis in AXES {
             let Some(declared) = axis.declared(&constraints) else {
                 continue;
             };
@@ -222,6 +225,7 @@ impl Report {
                 &constraints,
                 axis,
                 &values,
+                Some(design),
                 progress,
             )?;
             fronts.extend(front);

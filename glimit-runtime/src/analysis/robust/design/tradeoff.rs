@@ -172,16 +172,29 @@ fn front_of(points: &[Point]) -> Vec<Option<f64>> {
         .collect()
 }
 
+/// The axes of the default trade-off, in order.
+pub const AXES: [Axis; 2] = [Axis::TravelLimit, Axis::UnmodelledHz];
+
+/// The most designs the default trade-off makes given the design at the declared
+/// constraints: each axis' ratios but the declared one, and the bisections.
+pub fn most_designs() -> usize {
+    AXES.iter()
+        .map(|a| a.ratios().iter().filter(|r| **r != 1.0).count() + BISECTIONS)
+        .sum()
+}
+
 /// The trade-off along `axis`: the design at each of `values` (any order; sorted), then
 /// [`BISECTIONS`] designs in the bracket where the goal becomes reachable. `None` when the
-/// axis is not declared in `constraints`. `progress` is called before each design with its
-/// value.
+/// axis is not declared in `constraints`. `declared_design`, the design at `constraints`
+/// themselves when the caller has it, stands for the value equal to the declared one (the
+/// same design, not made again). `progress` is called before each design with its value.
 pub fn tradeoff(
     config: &Config,
     ranges: &Ranges,
     constraints: &Constraints,
     axis: Axis,
     values: &[f64],
+    declared_design: Option<&Design>,
     progress: &mut dyn FnMut(Axis, f64),
 ) -> Result<Option<Front>, DesignError> {
     let Some(declared) = axis.declared(constraints) else {
@@ -197,7 +210,11 @@ pub fn tradeoff(
     };
     let mut points = Vec::with_capacity(values.len() + BISECTIONS);
     for v in values {
-        points.push(Point::new(v, &design_at(v)?, false));
+        let point = match declared_design {
+            Some(d) if v == declared => Point::new(v, d, false),
+            _ => Point::new(v, &design_at(v)?, false),
+        };
+        points.push(point);
     }
     if let Reachable::From {
         value,
