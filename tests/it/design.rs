@@ -278,15 +278,18 @@ fn the_design_table_sets_the_constraints_and_rejects_values_out_of_range() {
     }
 }
 
-/// The reference spec with the set shrunk to its nominal point and `extra` appended, and its
-/// model.
-fn one_point_spec(extra: &str) -> (Spec, Reference) {
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml"),
-    )
-    .unwrap()
+/// The text of the reference spec with the set shrunk to its nominal point and `extra`
+/// appended.
+fn one_point_text(extra: &str) -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml"))
+        .unwrap()
         + "\n[robustness]\nstiffness = [1, 1]\ndamping = [1, 1]\nactuator_gain = [1, 1]\nmass = [1, 1]\ncm_offset = 0\n"
-        + extra;
+        + extra
+}
+
+/// [`one_point_text`] as a spec, and its model.
+fn one_point_spec(extra: &str) -> (Spec, Reference) {
+    let text = one_point_text(extra);
     let spec = Spec::parse("one-point.toml", &text).unwrap();
     let reference = Reference::new(spec.resolve_with(&[]).unwrap()).unwrap();
     (spec, reference)
@@ -364,6 +367,12 @@ fn the_tradeoff_brackets_where_the_goal_becomes_reachable_and_each_side_is_what_
     };
     assert!(matches!(judged(value), Verdict::MeetsRobustly { .. }));
     assert!(!matches!(judged(below), Verdict::MeetsRobustly { .. }));
+    // The trade-off designs only at frequencies the spec key allows: the same bound.
+    use glimit::analysis::robust::unmodelled::MIN_HZ;
+    let at_hz = |hz: f64| one_point_text(&format!("\n[design]\nunmodelled_hz = {hz:e}\n"));
+    assert!(Spec::parse("min.toml", &at_hz(MIN_HZ)).is_ok());
+    assert!(Spec::parse("below.toml", &at_hz(0.99 * MIN_HZ)).is_err());
+    assert!(Axis::UnmodelledHz.allows(MIN_HZ) && !Axis::UnmodelledHz.allows(0.99 * MIN_HZ));
     // The unmodelled dynamics switched off: that axis does not exist.
     let off = glimit::analysis::robust::Constraints {
         unmodelled: None,

@@ -43,6 +43,10 @@ pub const DEFAULT_LEVEL: f64 = 0.1;
 /// (the goal band's top) and as saying nothing above 100 Hz.
 pub const DEFAULT_HZ: f64 = 100.0;
 
+/// The lowest `f_100` a spec may declare (Hz; the bound the spec reader puts on
+/// `design.unmodelled_hz`): the goal band's bottom (a model wrong by 100 % there is no model).
+pub const MIN_HZ: f64 = 0.01;
+
 /// The unmodelled-dynamics weight `w(s)` (module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Unmodelled {

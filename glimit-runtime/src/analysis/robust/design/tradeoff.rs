@@ -16,6 +16,7 @@ use alloc::vec::Vec;
 use super::{Constraint, Constraints, Design, DesignError, design};
 use crate::analysis::control::Gains;
 use crate::analysis::robust::set::Ranges;
+use crate::analysis::robust::unmodelled::MIN_HZ;
 use crate::config::Config;
 
 /// The bisections of the bracket where the goal becomes reachable: the bracket shrinks to
@@ -49,6 +50,16 @@ impl Axis {
             Axis::TravelLimit => Some(constraints.travel_limit),
             Axis::UnmodelledHz => constraints.unmodelled.map(|u| u.hz),
         }
+    }
+
+    /// Whether the spec key may take `value` (a travel limit above 0, an unmodelled
+    /// dynamics' frequency of at least [`MIN_HZ`]): the trade-off designs at no other.
+    pub fn allows(self, value: f64) -> bool {
+        value.is_finite()
+            && match self {
+                Axis::TravelLimit => value > 0.0,
+                Axis::UnmodelledHz => value >= MIN_HZ,
+            }
     }
 
     /// The spec key.
@@ -183,7 +194,8 @@ pub fn most_designs() -> usize {
         .sum()
 }
 
-/// The trade-off along `axis`: the design at each of `values` (any order; sorted), then
+/// The trade-off along `axis`: the design at each of `values` the key allows
+/// ([`Axis::allows`]; any order, sorted), then
 /// [`BISECTIONS`] designs in the bracket where the goal becomes reachable. `None` when the
 /// axis is not declared in `constraints`. `declared_design`, the design at `constraints`
 /// themselves when the caller has it, stands for the value equal to the declared one (the
@@ -200,7 +212,7 @@ pub fn tradeoff(
     let Some(declared) = axis.declared(constraints) else {
         return Ok(None);
     };
-    let mut values: Vec<f64> = values.to_vec();
+    let mut values: Vec<f64> = values.iter().copied().filter(|v| axis.allows(*v)).collect();
     values.sort_by(f64::total_cmp);
     values.dedup();
     let mut design_at = |value: f64| -> Result<Design, DesignError> {
@@ -330,5 +342,10 @@ mod tests {
         };
         assert!(Axis::UnmodelledHz.at(&off, 40.0).is_none());
         assert!(Axis::UnmodelledHz.declared(&off).is_none());
+        // A frequency the key does not allow (the default sweep's quarter of a declared
+        // 0.01 Hz) is not designed at; nor a travel limit of 0.
+        assert!(!Axis::UnmodelledHz.allows(0.0025) && Axis::UnmodelledHz.allows(MIN_HZ));
+        assert!(!Axis::TravelLimit.allows(0.0) && !Axis::TravelLimit.allows(f64::NAN));
+        assert!(Axis::TravelLimit.allows(1e-9));
     }
 }
