@@ -373,6 +373,17 @@ fn the_tradeoff_brackets_where_the_goal_becomes_reachable_and_each_side_is_what_
     assert!(Spec::parse("min.toml", &at_hz(MIN_HZ)).is_ok());
     assert!(Spec::parse("below.toml", &at_hz(0.99 * MIN_HZ)).is_err());
     assert!(Axis::UnmodelledHz.allows(MIN_HZ) && !Axis::UnmodelledHz.allows(0.99 * MIN_HZ));
+    let illegal = tradeoff(
+        reference.config(),
+        &ranges,
+        &constraints,
+        Axis::UnmodelledHz,
+        &[0.5 * MIN_HZ],
+        None,
+        &mut |_, v| panic!("designed at {v} Hz"),
+    )
+    .unwrap();
+    assert!(illegal.is_none());
     // The unmodelled dynamics switched off: that axis does not exist.
     let off = glimit::analysis::robust::Constraints {
         unmodelled: None,

@@ -195,9 +195,9 @@ pub fn most_designs() -> usize {
 }
 
 /// The trade-off along `axis`: the design at each of `values` the key allows
-/// ([`Axis::allows`]; any order, sorted), then
-/// [`BISECTIONS`] designs in the bracket where the goal becomes reachable. `None` when the
-/// axis is not declared in `constraints`. `declared_design`, the design at `constraints`
+/// ([`Axis::allows`]; any order, sorted), then [`BISECTIONS`] designs in the bracket where
+/// the goal becomes reachable. `None` when the axis is not declared in `constraints`, or when
+/// the key allows none of `values`. `declared_design`, the design at `constraints`
 /// themselves when the caller has it, stands for the value equal to the declared one (the
 /// same design, not made again). `progress` is called before each design with its value.
 pub fn tradeoff(
@@ -215,6 +215,9 @@ pub fn tradeoff(
     let mut values: Vec<f64> = values.iter().copied().filter(|v| axis.allows(*v)).collect();
     values.sort_by(f64::total_cmp);
     values.dedup();
+    if values.is_empty() {
+        return Ok(None);
+    }
     let mut design_at = |value: f64| -> Result<Design, DesignError> {
         progress(axis, value);
         let c = axis.at(constraints, value).expect("the axis is declared");
