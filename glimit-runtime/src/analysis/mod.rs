@@ -28,3 +28,5 @@ pub mod sampled;
 pub mod simulate;
 #[cfg(feature = "alloc")]
 pub mod stability;
+#[cfg(feature = "alloc")]
+pub mod synthesis;

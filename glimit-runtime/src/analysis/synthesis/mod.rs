@@ -1,0 +1,68 @@
+//! Model-based controller synthesis: the reference a fixed-structure design is measured
+//! against.
+//!
+//! - [`sign`]: the matrix sign function, and the Riccati and Lyapunov equations solved by it;
+//! - [`h2`]: a generalized plant and its H2-optimal controller (two Riccati equations);
+//! - [`reduce`]: balanced truncation of the controller to an order the firmware runs.
+//!
+//! Everything here is dense linear algebra over nalgebra at the sizes of the platform's
+//! weighted plants (tens of states), with every iteration capped.
+
+pub mod h2;
+pub mod reduce;
+pub mod sign;
+
+use nalgebra::{Complex, DMatrix};
+
+pub use h2::{Generalized, H2Design, H2Error, h2syn};
+pub use reduce::{ReduceError, balanced_truncation};
+pub use sign::{SolveError, care, lyap};
+
+/// A linear time-invariant system `x' = A x + B u`, `y = C x + D u`.
+#[derive(Clone, Debug, PartialEq)]
+#[allow(missing_docs)] // the four matrices of the state-space form above
+pub struct Lti {
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub c: DMatrix<f64>,
+    pub d: DMatrix<f64>,
+}
+
+impl Lti {
+    /// The number of states.
+    pub fn order(&self) -> usize {
+        self.a.nrows()
+    }
+
+    /// The frequency response `C (j 2 pi hz I - A)^-1 B + D`; `None` at a pole.
+    pub fn response(&self, hz: f64) -> Option<DMatrix<Complex<f64>>> {
+        let n = self.order();
+        let s = Complex::new(0.0, core::f64::consts::TAU * hz);
+        let m = DMatrix::from_fn(n, n, |i, j| {
+            let diagonal = if i == j { s } else { Complex::new(0.0, 0.0) };
+            diagonal - Complex::new(self.a[(i, j)], 0.0)
+        });
+        let b = self.b.map(|x| Complex::new(x, 0.0));
+        let x = m.lu().solve(&b)?;
+        Some(self.c.map(|v| Complex::new(v, 0.0)) * x + self.d.map(|v| Complex::new(v, 0.0)))
+    }
+
+    /// The H2 norm `sqrt(trace(C P C'))` with `A P + P A' + B B' = 0`, for a stable system
+    /// with `D = 0`; infinite otherwise.
+    pub fn h2_norm(&self) -> f64 {
+        if self.d.iter().any(|x| *x != 0.0) || !self.is_stable() {
+            return f64::INFINITY;
+        }
+        match lyap(&self.a, &(&self.b * self.b.transpose())) {
+            Ok(p) => libm::sqrt((&self.c * p * self.c.transpose()).trace().max(0.0)),
+            Err(_) => f64::INFINITY,
+        }
+    }
+
+    /// Every eigenvalue of `A` in the open left half-plane.
+    pub fn is_stable(&self) -> bool {
+        crate::analysis::eigen::eigenvalues(&self.a)
+            .map(|e| e.iter().all(|l| l.re < 0.0))
+            .unwrap_or(false)
+    }
+}
