@@ -45,8 +45,21 @@ const MAX_BALANCE: f64 = 18_446_744_073_709_551_616.0; // 2^64
 /// similar, eigenvalues unchanged) making each row and column of comparable norm, which the
 /// closed loops need (their states span seconds to hours).
 pub fn balance(a: &DMatrix<f64>) -> DMatrix<f64> {
+    let d = balancing(a);
+    let b = DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * d[j] / d[i]);
+    if b.iter().all(|x| x.is_finite()) {
+        b
+    } else {
+        a.clone()
+    }
+}
+
+/// The diagonal `d` of [`balance`]'s `D` (powers of two; all ones when balancing would not
+/// stay finite).
+pub fn balancing(a: &DMatrix<f64>) -> nalgebra::DVector<f64> {
     let n = a.nrows();
     let mut b = a.clone();
+    let mut d = nalgebra::DVector::from_element(n, 1.0);
     for _ in 0..100 {
         let mut converged = true;
         for i in 0..n {
@@ -75,6 +88,7 @@ pub fn balance(a: &DMatrix<f64>) -> DMatrix<f64> {
             }
             if (c + r) < 0.95 * s {
                 converged = false;
+                d[i] *= f;
                 for j in 0..n {
                     b[(i, j)] /= f;
                     b[(j, i)] *= f;
@@ -85,10 +99,10 @@ pub fn balance(a: &DMatrix<f64>) -> DMatrix<f64> {
             break;
         }
     }
-    if b.iter().all(|x| x.is_finite()) {
-        b
+    if b.iter().all(|x| x.is_finite()) && d.iter().all(|x| x.is_finite() && *x > 0.0) {
+        d
     } else {
-        a.clone()
+        nalgebra::DVector::from_element(n, 1.0)
     }
 }
 

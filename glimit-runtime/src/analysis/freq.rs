@@ -144,16 +144,23 @@ fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
 }
 
 impl Hessenberg {
-    /// Reduces `(A, B, C, D)`.
+    /// Reduces `(A, B, C, D)`, balanced first ([`crate::analysis::eigen::balancing`]:
+    /// `D^-1 A D`, `D^-1 B`, `C D` with `D` powers of two, the same system exactly), so that
+    /// a realization whose states differ in scale by many decades (a synthesized
+    /// controller's) loses no accuracy in the reduction nor trips the singularity test.
     pub fn new(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>, d: &DMatrix<f64>) -> Self {
-        let (q, h) = a.clone().hessenberg().unpack();
+        let s = crate::analysis::eigen::balancing(a);
+        let a = DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * s[j] / s[i]);
+        let b = DMatrix::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)] / s[i]);
+        let c = DMatrix::from_fn(c.nrows(), c.ncols(), |i, j| c[(i, j)] * s[j]);
+        let (q, h) = a.hessenberg().unpack();
         let off_diagonal = (0..h.nrows())
             .flat_map(|i| (0..h.ncols()).filter(move |j| *j != i).map(move |j| (i, j)))
             .map(|ij| h[ij].abs())
             .fold(0.0, f64::max);
         Hessenberg {
             n: h.nrows(),
-            b: row_major(&(q.transpose() * b)),
+            b: row_major(&(q.transpose() * &b)),
             c: row_major(&(c * &q)),
             h: row_major(&h),
             d: d.clone(),
