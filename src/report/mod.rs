@@ -136,7 +136,7 @@ pub fn write_all(
         let controller = report
             .robustness
             .as_ref()
-            .map(|r| (&r.assessment.gains, &r.assessment.controller));
+            .and_then(|r| Some((r.assessment.gains.as_ref()?, &r.assessment.controller)));
         let systems = glimit::export::Systems::new(&report.matrices, controller);
         let m =
             glimit::export::matlab_systems(&report.matrices, &systems, &report.name, Some(meta))

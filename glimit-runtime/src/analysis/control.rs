@@ -106,8 +106,10 @@ impl Loops {
     };
 }
 
-/// A linear controller `xc' = Ac xc + Bc y_s`, `u = Cc xc + Dc y_s`, with 12 states
-/// `[v; z]` and the sensor outputs `y_s = [dP; A]` (4N) as input.
+/// A linear controller `xc' = Ac xc + Bc y_s`, `u = Cc xc + Dc y_s`, with the sensor outputs
+/// `y_s = [dP; A]` (4N) as input and the 2N actuator forces as output: the g-LIMIT loops
+/// ([`Controller::design`], 12 states `[v; z]`) or any other, such as the model-based
+/// reference of `analysis::robust::design::reference` (`Dc` zero on the accelerometers).
 #[derive(Clone, Debug, PartialEq)]
 #[allow(missing_docs)] // the four matrices of the state-space form above
 pub struct Controller {
@@ -424,7 +426,8 @@ impl Controller {
     }
 }
 
-/// The closed loop of plant and controller: state `[x_p (12); x_c (12)]`, input
+/// The closed loop of plant and controller: state `[x_p (12); x_c]` (12 controller states
+/// for the g-LIMIT loops, any number for another controller), input
 /// `w = [R0''; f_d]`, outputs the sensors `y_s = [dP; A]` (4N) and the platform's inertial
 /// acceleration `[X'' + [R0''; 0]]` (6).
 #[derive(Clone, Debug, PartialEq)]
@@ -448,44 +451,47 @@ pub struct ClosedLoop {
 }
 
 impl ClosedLoop {
-    /// Assembles the closed loop. The controller's `Dc` acts on the position sensors only,
-    /// whose feedthrough from u is zero, so `u = Cc x_c + Dc (C_s x_p + D_1s w)`.
+    /// Assembles the closed loop, for a controller of any order. The controller's `Dc` acts on
+    /// the position sensors only (zero on the accelerometers, whose feedthrough from u would
+    /// make an algebraic loop), so `u = Cc x_c + Dc (C_s x_p + D_1s w)`.
     pub fn new(m: &Matrices, k: &Controller) -> ClosedLoop {
+        let (np, nk) = (m.a.nrows(), k.ac.nrows());
+        let n = np + nk;
         let dc_cs = &k.dc * &m.c_sensor; // 2N x 12
         let dc_d1 = &k.dc * &m.d1_sensor; // 2N x 6
-        let mut k_x = DMatrix::zeros(k.cc.nrows(), 24);
-        k_x.view_mut((0, 0), (k.cc.nrows(), 12)).copy_from(&dc_cs);
-        k_x.view_mut((0, 12), (k.cc.nrows(), 12)).copy_from(&k.cc);
+        let mut k_x = DMatrix::zeros(k.cc.nrows(), n);
+        k_x.view_mut((0, 0), (k.cc.nrows(), np)).copy_from(&dc_cs);
+        k_x.view_mut((0, np), (k.cc.nrows(), nk)).copy_from(&k.cc);
         let k_w = dc_d1;
         // Sensors with u substituted: y_s = C_s x_p + D_1s w + D_2s u.
-        let mut c_sensor = DMatrix::zeros(m.c_sensor.nrows(), 24);
+        let mut c_sensor = DMatrix::zeros(m.c_sensor.nrows(), n);
         c_sensor
-            .view_mut((0, 0), (m.c_sensor.nrows(), 12))
+            .view_mut((0, 0), (m.c_sensor.nrows(), np))
             .copy_from(&m.c_sensor);
         c_sensor += &m.d2_sensor * &k_x;
         let d_sensor = &m.d1_sensor + &m.d2_sensor * &k_w;
-        let mut b_u = DMatrix::zeros(24, m.b2.ncols());
-        b_u.view_mut((0, 0), (12, m.b2.ncols())).copy_from(&m.b2);
-        b_u.view_mut((12, 0), (12, m.b2.ncols()))
+        let mut b_u = DMatrix::zeros(n, m.b2.ncols());
+        b_u.view_mut((0, 0), (np, m.b2.ncols())).copy_from(&m.b2);
+        b_u.view_mut((np, 0), (nk, m.b2.ncols()))
             .copy_from(&(&k.bc * &m.d2_sensor));
         let d_sensor_u = m.d2_sensor.clone();
         // Plant: x_p' = A x_p + B1 w + B2 u; controller: x_c' = Ac x_c + Bc y_s.
-        let mut upper = DMatrix::zeros(12, 24);
-        upper.view_mut((0, 0), (12, 12)).copy_from(&m.a);
+        let mut upper = DMatrix::zeros(np, n);
+        upper.view_mut((0, 0), (np, np)).copy_from(&m.a);
         upper += &m.b2 * &k_x;
         let lower = {
             let mut l = &k.bc * &c_sensor;
-            let mut ac = l.view_mut((0, 12), (12, 12));
+            let mut ac = l.view_mut((0, np), (nk, nk));
             ac += &k.ac;
             l
         };
-        let mut a = DMatrix::zeros(24, 24);
-        a.view_mut((0, 0), (12, 24)).copy_from(&upper);
-        a.view_mut((12, 0), (12, 24)).copy_from(&lower);
-        let mut b = DMatrix::zeros(24, 6);
-        b.view_mut((0, 0), (12, 6))
+        let mut a = DMatrix::zeros(n, n);
+        a.view_mut((0, 0), (np, n)).copy_from(&upper);
+        a.view_mut((np, 0), (nk, n)).copy_from(&lower);
+        let mut b = DMatrix::zeros(n, 6);
+        b.view_mut((0, 0), (np, 6))
             .copy_from(&(&m.b1 + &m.b2 * &k_w));
-        b.view_mut((12, 0), (12, 6)).copy_from(&(&k.bc * &d_sensor));
+        b.view_mut((np, 0), (nk, 6)).copy_from(&(&k.bc * &d_sensor));
         // X'' rows of A_p: x_p'[6..12].
         let c_accel = upper.rows(6, 6).into_owned();
         let mut d_accel = b.view((6, 0), (6, 6)).into_owned();

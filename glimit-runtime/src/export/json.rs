@@ -247,19 +247,22 @@ pub fn controller_json(
     let value = serde_json::json!({
         "spec": name,
         "convention": "x_c' = Ac x_c + Bc y_s; u = Cc x_c + Dc y_s; y_s = [position sensors (2N); accelerometers (2N)] in the order of c_sensor's rows; u = [F_1x F_1z ...] in the order of b2's columns; SI units (m, m/s^2, N)",
-        "states": "[v (6): leaky integral of the inertial acceleration; z (6): integral of the relative position], rigid-body coordinates x y z theta_x theta_y theta_z",
+        "states": match a.gains {
+            Some(_) => "[v (6): leaky integral of the inertial acceleration; z (6): integral of the relative position], rigid-body coordinates x y z theta_x theta_y theta_z",
+            None => "the balanced states of the model-based reference (no physical meaning)",
+        },
         "inputs": super::position_names(n).into_iter().chain(super::accel_names(n)).collect::<Vec<_>>(),
         "outputs": super::control_names(n),
         "ac": rows(&k.ac),
         "bc": rows(&k.bc),
         "cc": rows(&k.cc),
         "dc": rows(&k.dc),
-        "gains": {
-            "position_hz": a.gains.position_hz,
-            "acceleration_hz": a.gains.acceleration_hz,
-            "leak_hz": a.gains.leak_hz,
-            "cancellation": a.gains.cancellation,
-        },
+        "gains": a.gains.map(|g| serde_json::json!({
+            "position_hz": g.position_hz,
+            "acceleration_hz": g.acceleration_hz,
+            "leak_hz": g.leak_hz,
+            "cancellation": g.cancellation,
+        })),
         "uncertainty_set": set,
         "nominal_largest_real_part": finite_or_null(a.nominal_stability.abscissa()),
         "mu": a.mu.as_ref().map(|m| serde_json::json!({

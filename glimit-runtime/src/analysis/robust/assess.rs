@@ -3,6 +3,8 @@
 
 use alloc::vec::Vec;
 
+use nalgebra::DMatrix;
+
 use super::lft::Lft;
 use super::set::UncertaintySet;
 use super::sweep::{Points, Sweep, monte_carlo, sweep, vertices};
@@ -24,11 +26,12 @@ pub const GOAL_BAND: [f64; 2] = [0.01, 10.0];
 pub struct Assessment {
     /// The set.
     pub set: UncertaintySet,
-    /// The gains of the controller.
-    pub gains: Gains,
+    /// The gains of the controller, when it is of the g-LIMIT family
+    /// ([`Controller::design`]); `None` for another controller (the model-based reference).
+    pub gains: Option<Gains>,
     /// The controller (both loops), designed on the nominal plant.
     pub controller: Controller,
-    /// The same gains with both loops open (the open loop's transmissibility and peak).
+    /// The same controller with its outputs cut (the open loop's transmissibility and peak).
     pub open_controller: Controller,
     /// The nominal closed loop's stability ([`crate::analysis::stability`]'s rule), with its
     /// largest real part.
@@ -238,8 +241,63 @@ pub fn assess_observed(
     let nominal = Matrices::from_reference(&Reference::new(config.clone())?);
     let controller = Controller::design(&nominal, gains, Loops::BOTH)?;
     let open_controller = Controller::design(&nominal, gains, Loops::OFF)?;
-    let open_loop = ClosedLoop::new(&nominal, &open_controller);
-    let cl = ClosedLoop::new(&nominal, &controller);
+    let mut a = assess_loop(
+        config,
+        set,
+        &nominal,
+        controller,
+        open_controller,
+        draws,
+        seed,
+        progress,
+    )?;
+    a.gains = Some(*gains);
+    Ok(a)
+}
+
+/// [`assess`] for any controller `y_s -> u` designed on the nominal plant (`Dc` zero on the
+/// accelerometers), such as the model-based reference: the same stages, the same verdict.
+pub fn assess_controller(
+    config: &Config,
+    set: &UncertaintySet,
+    controller: &Controller,
+    draws: usize,
+    seed: u64,
+) -> Result<Assessment, AssessError> {
+    let nominal = Matrices::from_reference(&Reference::new(config.clone())?);
+    let nk = controller.ac.nrows();
+    // The loop opened: the controller's outputs cut, its (stable) states left unobserved.
+    let open_controller = Controller {
+        ac: -DMatrix::<f64>::identity(nk, nk),
+        bc: DMatrix::zeros(nk, controller.bc.ncols()),
+        cc: DMatrix::zeros(controller.cc.nrows(), nk),
+        dc: DMatrix::zeros(controller.dc.nrows(), controller.dc.ncols()),
+    };
+    assess_loop(
+        config,
+        set,
+        &nominal,
+        controller.clone(),
+        open_controller,
+        draws,
+        seed,
+        &mut |_| {},
+    )
+}
+
+#[allow(clippy::too_many_arguments)] // the stages' inputs, each used once
+fn assess_loop(
+    config: &Config,
+    set: &UncertaintySet,
+    nominal: &Matrices,
+    controller: Controller,
+    open_controller: Controller,
+    draws: usize,
+    seed: u64,
+    progress: &mut dyn FnMut(AssessStage),
+) -> Result<Assessment, AssessError> {
+    let open_loop = ClosedLoop::new(nominal, &open_controller);
+    let cl = ClosedLoop::new(nominal, &controller);
     let eig = eigenvalues(&cl.a).map_err(super::MuCurveError::from)?;
     let open_eig = eigenvalues(&nominal.a).map_err(super::MuCurveError::from)?;
     let nominal_stability = Stability::of(&eig);
@@ -303,12 +361,12 @@ pub fn assess_observed(
         }
         _ => None,
     };
-    let travel = travel(&nominal, &controller);
-    let margins = super::margins::margins(&nominal, &controller);
+    let travel = travel(nominal, &controller);
+    let margins = super::margins::margins(nominal, &controller);
     Ok(Assessment {
         margins,
         set: set.clone(),
-        gains: *gains,
+        gains: None,
         controller,
         open_controller,
         nominal_stability,

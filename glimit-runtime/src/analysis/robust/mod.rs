@@ -24,7 +24,7 @@ pub mod unmodelled;
 
 use alloc::vec::Vec;
 
-pub use assess::{AssessStage, Assessment, Verdict, assess, assess_observed};
+pub use assess::{AssessStage, Assessment, Verdict, assess, assess_controller, assess_observed};
 pub use design::{Constraints, Design, DesignError, design};
 pub use lft::Lft;
 pub use set::{Parameter, Ranges, UncertaintySet};

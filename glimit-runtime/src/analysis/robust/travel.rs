@@ -13,7 +13,8 @@
 
 use alloc::vec::Vec;
 
-use nalgebra::{DMatrix, SMatrix, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector, SMatrix};
 
 use crate::analysis::control::{ClosedLoop, Controller};
 use crate::analysis::discrete::hold;
@@ -23,7 +24,8 @@ use crate::matrices::Matrices;
 /// 1 micro-g (m/s^2): standard gravity times 1e-6.
 pub const MICRO_G: f64 = 9.80665e-6;
 
-/// The closed loop's state dimension (12 plant + 12 controller states).
+/// The closed loop's state dimension with the g-LIMIT loops (12 plant + 12 controller
+/// states), computed on the stack; another controller's loop runs the same code on the heap.
 const N: usize = 24;
 
 /// Steps per time segment of a step response.
@@ -66,9 +68,6 @@ pub enum TravelError {
     /// The discretization failed (non-finite matrices).
     #[error("the closed loop cannot be discretized")]
     Discretization,
-    /// The closed loop does not have 24 states.
-    #[error("the closed loop has {0} states, not 24")]
-    Shape(usize),
 }
 
 /// The input column of an accelerometer bias `b` (4N sensor channels, accelerometers in the
@@ -77,29 +76,34 @@ fn bias_input(m: &Matrices, k: &Controller, bias: &DMatrix<f64>) -> DMatrix<f64>
     // With u = Cc x_c + Dc (y_s + b): x_p' gets B2 Dc b, and y_s gets D2s Dc b, which the
     // controller sees through Bc.
     let u = &k.dc * bias;
-    let mut col = DMatrix::zeros(N, 1);
-    col.view_mut((0, 0), (12, 1)).copy_from(&(&m.b2 * &u));
-    col.view_mut((12, 0), (12, 1))
+    let (np, nk) = (m.a.nrows(), k.ac.nrows());
+    let mut col = DMatrix::zeros(np + nk, 1);
+    col.view_mut((0, 0), (np, 1)).copy_from(&(&m.b2 * &u));
+    col.view_mut((np, 0), (nk, 1))
         .copy_from(&(&k.bc * (bias + &m.d2_sensor * &u)));
     col
 }
 
 /// The peak of `max_i |C_pos x|` over the step response of `x' = A x + b`, from rest, and
 /// when it occurs, for each of `inputs` (one hold per time segment serves them all).
-fn peaks(
-    a: &SMatrix<f64, N, N>,
-    inputs: &[SVector<f64, N>],
+fn peaks<D: Dim>(
+    a: &OMatrix<f64, D, D>,
+    inputs: &[OVector<f64, D>],
     c: &DMatrix<f64>,
     horizon: f64,
-) -> Result<Vec<(f64, f64)>, TravelError> {
-    let rows: Vec<SVector<f64, N>> = c
+) -> Result<Vec<(f64, f64)>, TravelError>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    let (dim, _) = a.shape_generic();
+    let rows: Vec<OVector<f64, D>> = c
         .row_iter()
-        .map(|r| SVector::<f64, N>::from_iterator(r.iter().copied()))
+        .map(|r| OVector::<f64, D>::from_iterator_generic(dim, Const::<1>, r.iter().copied()))
         .collect();
     if inputs.is_empty() {
         return Ok(Vec::new());
     }
-    let mut x = alloc::vec![SVector::<f64, N>::zeros(); inputs.len()];
+    let mut x = alloc::vec![OVector::<f64, D>::zeros_generic(dim, Const::<1>); inputs.len()];
     let mut out = alloc::vec![(0.0f64, 0.0f64); inputs.len()];
     let mut t0 = 0.0;
     // Segments of STEPS steps, each ten times longer than the last: 0.2 s steps to 100 s,
@@ -114,13 +118,13 @@ fn peaks(
         let mut t_end = t0;
         for ((b, x), (best, when)) in inputs.iter().zip(&mut x).zip(&mut out) {
             // Bd = Psi b, exactly zoh's.
-            let bd = psi * SMatrix::<f64, N, 1>::from_column_slice(b.as_slice());
+            let bd = &psi * b;
             if !bd.iter().all(|v| v.is_finite()) {
                 return Err(TravelError::Discretization);
             }
             let mut t = t0;
             for _ in 0..STEPS {
-                *x = ad * *x + bd;
+                *x = &ad * &*x + &bd;
                 t += h;
                 let worst = rows.iter().map(|r| r.dot(x).abs()).fold(0.0, f64::max);
                 if !worst.is_finite() {
@@ -142,7 +146,8 @@ fn peaks(
 /// A closed loop prepared for step responses.
 struct Steps {
     cl: ClosedLoop,
-    a: SMatrix<f64, N, N>,
+    /// The state matrix on the stack, when the loop has [`N`] states.
+    fixed: Option<SMatrix<f64, N, N>>,
     c_pos: DMatrix<f64>,
     horizon: f64,
 }
@@ -150,9 +155,6 @@ struct Steps {
 impl Steps {
     fn new(m: &Matrices, k: &Controller) -> Result<Steps, TravelError> {
         let cl = ClosedLoop::new(m, k);
-        if cl.a.nrows() != N {
-            return Err(TravelError::Shape(cl.a.nrows()));
-        }
         let eig = eigenvalues(&cl.a)?;
         let stability = crate::analysis::stability::Stability::of(&eig);
         if !stability.is_stable() {
@@ -161,11 +163,12 @@ impl Steps {
         // Ten time constants of the slowest mode, at least 1000 s, at most 10^6 s.
         let slowest = eig.iter().map(|l| -l.re).fold(f64::INFINITY, f64::min);
         let horizon = (10.0 / slowest).clamp(1e3, 1e6);
-        let a = SMatrix::<f64, N, N>::from_iterator(cl.a.iter().copied());
+        let fixed =
+            (cl.a.nrows() == N).then(|| SMatrix::<f64, N, N>::from_iterator(cl.a.iter().copied()));
         let c_pos = cl.c_sensor.rows(0, 2 * m.module_count()).into_owned();
         Ok(Steps {
             cl,
-            a,
+            fixed,
             c_pos,
             horizon,
         })
@@ -173,18 +176,29 @@ impl Steps {
 
     /// The worst axis of the step responses to `input(axis)`.
     fn worst(&self, input: &dyn Fn(usize) -> DMatrix<f64>) -> Result<Travel, TravelError> {
-        let inputs: Vec<SVector<f64, N>> = (0..3)
-            .map(|axis| SVector::<f64, N>::from_column_slice(input(axis).as_slice()))
-            .collect();
+        let columns: Vec<DMatrix<f64>> = (0..3).map(input).collect();
+        let peaks = match &self.fixed {
+            Some(a) => {
+                let inputs: Vec<OVector<f64, Const<N>>> = columns
+                    .iter()
+                    .map(|b| OVector::<f64, Const<N>>::from_column_slice(b.as_slice()))
+                    .collect();
+                peaks(a, &inputs, &self.c_pos, self.horizon)?
+            }
+            None => {
+                let inputs: Vec<DVector<f64>> = columns
+                    .iter()
+                    .map(|b| DVector::from_column_slice(b.as_slice()))
+                    .collect();
+                peaks::<Dyn>(&self.cl.a, &inputs, &self.c_pos, self.horizon)?
+            }
+        };
         let mut out = Travel {
             peak: 0.0,
             axis: 0,
             at: 0.0,
         };
-        for (axis, (p, at)) in peaks(&self.a, &inputs, &self.c_pos, self.horizon)?
-            .into_iter()
-            .enumerate()
-        {
+        for (axis, (p, at)) in peaks.into_iter().enumerate() {
             if p > out.peak {
                 out = Travel { peak: p, axis, at };
             }

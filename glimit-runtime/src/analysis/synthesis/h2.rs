@@ -29,7 +29,7 @@
 use nalgebra::DMatrix;
 
 use super::Lti;
-use super::sign::{SolveError, care};
+use super::sign::{SolveError, care, symmetric};
 
 /// A generalized plant (module docs).
 #[derive(Clone, Debug, PartialEq)]
@@ -139,6 +139,12 @@ impl Generalized {
 }
 
 /// The H2-optimal controller of `p` (module docs).
+///
+/// The equations are solved on an equivalent, better-scaled plant: the states scaled by
+/// powers of two that balance the rows and columns of `[[A, B], [C, 0]]` (as SLICOT's TB01ID
+/// does), the controls and measurements normalized (`u = L1^-T u~`, `y~ = L2^-1 y` with
+/// `R1 = L1 L1'`, `R2 = L2 L2'`, so that `D12~' D12~ = I`, `D21~ D21~' = I`). Every result
+/// is mapped back to `p`'s own coordinates and units.
 pub fn h2syn(p: &Generalized) -> Result<H2Design, H2Error> {
     if !p.conforms() {
         return Err(H2Error::Dimensions);
@@ -146,34 +152,72 @@ pub fn h2syn(p: &Generalized) -> Result<H2Design, H2Error> {
     if p.d11.iter().any(|x| *x != 0.0) {
         return Err(H2Error::Feedthrough);
     }
+    let (_, _, nu, _, ny) = p.dimensions();
+    let l1 = cholesky_lower(&(p.d12.transpose() * &p.d12)).ok_or(H2Error::FreeControl)?;
+    let l2 = cholesky_lower(&(&p.d21 * p.d21.transpose())).ok_or(H2Error::ExactMeasurement)?;
+    let l1_inv_t = l1
+        .clone()
+        .try_inverse()
+        .ok_or(H2Error::FreeControl)?
+        .transpose();
+    let l2_inv = l2.clone().try_inverse().ok_or(H2Error::ExactMeasurement)?;
+    let scale = state_scaling(p);
+    let (d, d_inv) = (
+        DMatrix::from_diagonal(&scale),
+        DMatrix::from_diagonal(&scale.map(|x| 1.0 / x)),
+    );
+    let q = Generalized {
+        a: &d_inv * &p.a * &d,
+        b1: &d_inv * &p.b1,
+        b2: &d_inv * &p.b2 * &l1_inv_t,
+        c1: &p.c1 * &d,
+        c2: &l2_inv * &p.c2 * &d,
+        d11: p.d11.clone(),
+        d12: &p.d12 * &l1_inv_t,
+        d21: &l2_inv * &p.d21,
+        d22: &l2_inv * &p.d22 * &l1_inv_t,
+    };
+    let normalized = normalized_h2syn(&q)?;
+    // Back: x = D x~, u = L1^-T u~, y~ = L2^-1 y.
+    let k = &normalized.controller;
+    let controller = Lti {
+        a: &d * &k.a * &d_inv,
+        b: &d * &k.b * &l2_inv,
+        c: &l1_inv_t * &k.c * &d_inv,
+        d: DMatrix::zeros(nu, ny),
+    };
+    Ok(H2Design {
+        controller,
+        x: &d_inv * &normalized.x * &d_inv,
+        y: &d * &normalized.y * &d,
+        f: &l1_inv_t * &normalized.f * &d_inv,
+        l: &d * &normalized.l * &l2_inv,
+        norm: normalized.norm,
+    })
+}
+
+/// [`h2syn`]'s equations (module docs) with `R1 = I`, `R2 = I`.
+fn normalized_h2syn(p: &Generalized) -> Result<H2Design, H2Error> {
     let (_, nw, nu, nz, ny) = p.dimensions();
-    let r1 = p.d12.transpose() * &p.d12;
-    let r1_inv = invert_positive(&r1).ok_or(H2Error::FreeControl)?;
-    let r2 = &p.d21 * p.d21.transpose();
-    let r2_inv = invert_positive(&r2).ok_or(H2Error::ExactMeasurement)?;
     // Control.
-    let ax = &p.a - &p.b2 * &r1_inv * p.d12.transpose() * &p.c1;
-    let gx = &p.b2 * &r1_inv * p.b2.transpose();
-    let qx = p.c1.transpose()
-        * (DMatrix::identity(nz, nz) - &p.d12 * &r1_inv * p.d12.transpose())
-        * &p.c1;
-    let x = care(&ax, &gx, &qx).map_err(H2Error::Control)?;
-    let f = -&r1_inv * (p.b2.transpose() * &x + p.d12.transpose() * &p.c1);
+    let ax = &p.a - &p.b2 * p.d12.transpose() * &p.c1;
+    let gx = &p.b2 * p.b2.transpose();
+    let qx = p.c1.transpose() * (DMatrix::identity(nz, nz) - &p.d12 * p.d12.transpose()) * &p.c1;
+    let x = care(&ax, &symmetric(&gx), &symmetric(&qx)).map_err(H2Error::Control)?;
+    let f = -(p.b2.transpose() * &x + p.d12.transpose() * &p.c1);
     // Filter: the dual equation.
-    let ay = &p.a - &p.b1 * p.d21.transpose() * &r2_inv * &p.c2;
-    let gy = p.c2.transpose() * &r2_inv * &p.c2;
-    let qy = &p.b1
-        * (DMatrix::identity(nw, nw) - p.d21.transpose() * &r2_inv * &p.d21)
-        * p.b1.transpose();
-    let y = care(&ay.transpose(), &gy, &qy).map_err(H2Error::Filter)?;
-    let l = -(&y * p.c2.transpose() + &p.b1 * p.d21.transpose()) * &r2_inv;
+    let ay = &p.a - &p.b1 * p.d21.transpose() * &p.c2;
+    let gy = p.c2.transpose() * &p.c2;
+    let qy = &p.b1 * (DMatrix::identity(nw, nw) - p.d21.transpose() * &p.d21) * p.b1.transpose();
+    let y = care(&ay.transpose(), &symmetric(&gy), &symmetric(&qy)).map_err(H2Error::Filter)?;
+    let l = -(&y * p.c2.transpose() + &p.b1 * p.d21.transpose());
     let controller = Lti {
         a: &p.a + &p.b2 * &f + &l * &p.c2 + &l * &p.d22 * &f,
         b: -&l,
         c: f.clone(),
         d: DMatrix::zeros(nu, ny),
     };
-    let squared = (p.b1.transpose() * &x * &p.b1).trace() + (&r1 * &f * &y * f.transpose()).trace();
+    let squared = (p.b1.transpose() * &x * &p.b1).trace() + (&f * &y * f.transpose()).trace();
     Ok(H2Design {
         controller,
         norm: libm::sqrt(squared.max(0.0)),
@@ -184,15 +228,74 @@ pub fn h2syn(p: &Generalized) -> Result<H2Design, H2Error> {
     })
 }
 
-/// The inverse of a symmetric positive definite matrix, by Cholesky; `None` when it is not
-/// (numerically) positive definite.
-fn invert_positive(m: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+/// Powers of two `d` such that `diag(d)^-1 A diag(d)`, `diag(d)^-1 B` and `C diag(d)` have
+/// rows and columns of comparable norm (Parlett-Reinsch on the system matrix, the inputs'
+/// and outputs' own scaling left alone).
+fn state_scaling(p: &Generalized) -> nalgebra::DVector<f64> {
+    let n = p.a.nrows();
+    let mut d = nalgebra::DVector::from_element(n, 1.0);
+    for _ in 0..100 {
+        let mut changed = false;
+        for i in 0..n {
+            // Column i (A's off-diagonal and C) and row i (A's off-diagonal and B), scaled.
+            let mut col = 0.0;
+            let mut row = 0.0;
+            for j in 0..n {
+                if j != i {
+                    col += (p.a[(j, i)] * d[i] / d[j]).abs();
+                    row += (p.a[(i, j)] * d[j] / d[i]).abs();
+                }
+            }
+            col +=
+                p.c1.column(i)
+                    .iter()
+                    .chain(p.c2.column(i).iter())
+                    .map(|x| x.abs())
+                    .sum::<f64>()
+                    * d[i];
+            row +=
+                p.b1.row(i)
+                    .iter()
+                    .chain(p.b2.row(i).iter())
+                    .map(|x| x.abs())
+                    .sum::<f64>()
+                    / d[i];
+            if !(col > 0.0 && row > 0.0) {
+                continue;
+            }
+            let mut f = 1.0;
+            let (mut c, mut r) = (col, row);
+            while c < r / 2.0 {
+                c *= 2.0;
+                r /= 2.0;
+                f *= 2.0;
+            }
+            while c >= r * 2.0 {
+                c /= 2.0;
+                r *= 2.0;
+                f /= 2.0;
+            }
+            if (c + r) < 0.95 * (col + row) {
+                d[i] *= f;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    d
+}
+
+/// `L` lower triangular with `L L' = m`, for a symmetric positive definite `m`; `None` when
+/// it is not (numerically) positive definite.
+fn cholesky_lower(m: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let largest = m.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     let smallest = m.clone().symmetric_eigenvalues().min();
     if !(largest > 0.0 && smallest > 1e-12 * largest) {
         return None;
     }
-    m.clone().cholesky().map(|c| c.inverse())
+    m.clone().cholesky().map(|c| c.l())
 }
 
 #[cfg(test)]
@@ -241,6 +344,11 @@ mod tests {
             let cl = p.close(&design.controller);
             assert!(cl.is_stable(), "seed {seed}");
             let direct = cl.h2_norm();
+            // The gains in the plant's own coordinates: the controller is the observer
+            // `A + B2 F + L C2 + L D22 F`, `-L`, `F`.
+            let k = &design.controller;
+            assert!((&k.b + &design.l).norm() <= 1e-12 * k.b.norm());
+            assert!((&k.c - &design.f).norm() <= 1e-12 * k.c.norm());
             assert!(
                 (direct - design.norm).abs() < 1e-9 * design.norm,
                 "seed {seed}: {direct} vs {}",

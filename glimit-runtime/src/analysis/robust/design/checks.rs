@@ -4,7 +4,7 @@
 use alloc::vec::Vec;
 
 use super::Constraints;
-use crate::analysis::control::{ClosedLoop, Controller, Gains};
+use crate::analysis::control::{ClosedLoop, Controller};
 use crate::analysis::eigen::eigenvalues;
 use crate::analysis::freq::{Site, SiteResponse, db, goal};
 use crate::analysis::noise::Plant;
@@ -124,11 +124,12 @@ pub(super) fn margin(grid: &[f64], t: &[f64]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// The sampling a candidate is checked at: the declared one, prewarped at its acceleration
-/// bandwidth (as [`crate::spec::Spec::sampling`] does for the report).
-pub(super) fn sampling_for(base: &Sampling, gains: &Gains) -> Sampling {
+/// The sampling a candidate is checked at: the declared one, prewarped at `prewarp_hz` (a
+/// g-LIMIT candidate's acceleration bandwidth, as [`crate::spec::Spec::sampling`] does for
+/// the report; the declared prewarping for another controller: `None`).
+pub(super) fn sampling_for(base: &Sampling, prewarp_hz: Option<f64>) -> Sampling {
     Sampling {
-        prewarp_hz: Some(gains.acceleration_hz),
+        prewarp_hz: prewarp_hz.or(base.prewarp_hz),
         ..*base
     }
     .at_rate(base.sample_hz)
@@ -159,11 +160,11 @@ pub(super) struct Context<'a> {
     pub backoff: &'a Backoff,
 }
 
-/// Checks `k` (with `gains`) on `p`.
+/// Checks `k` (its sampled form prewarped at `prewarp_hz`, [`sampling_for`]) on `p`.
 pub(super) fn check(
     p: &Point,
     k: &Controller,
-    gains: &Gains,
+    prewarp_hz: Option<f64>,
     at: &Context<'_>,
     which: Which,
 ) -> Check {
@@ -205,9 +206,10 @@ pub(super) fn check(
     out.delay_ok = delay <= 0.0 || stable_with_delay(&cl, delay);
     if let Some(s) = &constraints.sampling {
         let outputs = nalgebra::DMatrix::identity(p.plant.c_a.nrows(), p.plant.c_a.nrows());
-        out.sampled_modulus = DiscreteLoop::new(&p.plant, k, &sampling_for(s, gains), &outputs)
-            .and_then(|l| l.stability())
-            .map_or(f64::INFINITY, |s| s.max_modulus);
+        out.sampled_modulus =
+            DiscreteLoop::new(&p.plant, k, &sampling_for(s, prewarp_hz), &outputs)
+                .and_then(|l| l.stability())
+                .map_or(f64::INFINITY, |s| s.max_modulus);
     }
     if let Some(w) = &constraints.unmodelled {
         out.small_gain = small_gain(&cl, w).0;

@@ -490,7 +490,7 @@ impl Problem<'_> {
                     grid: &self.grid,
                     backoff: &SEARCH_BACKOFF,
                 };
-                check(p, &k, gains, &at, *which)
+                check(p, &k, Some(gains.acceleration_hz), &at, *which)
             })
             .collect();
         let violation: f64 = checks.iter().map(|c| c.violation(&SEARCH_BACKOFF)).sum();
@@ -535,6 +535,20 @@ pub fn constraints_of(
     gains: &Gains,
 ) -> Result<Vec<Bound>, DesignError> {
     let nominal = Matrices::from_reference(&Reference::new(config.clone())?);
+    let k = Controller::design(&nominal, gains, Loops::BOTH)?;
+    constraints_of_controller(config, ranges, constraints, &k, Some(gains.acceleration_hz))
+}
+
+/// [`constraints_of`] for any controller designed on the nominal plant (the model-based
+/// reference), its sampled form prewarped at `prewarp_hz` (`None`: the declared sampling's).
+pub fn constraints_of_controller(
+    config: &Config,
+    ranges: &Ranges,
+    constraints: &Constraints,
+    k: &Controller,
+    prewarp_hz: Option<f64>,
+) -> Result<Vec<Bound>, DesignError> {
+    let nominal = Matrices::from_reference(&Reference::new(config.clone())?);
     let set = UncertaintySet::new(*ranges, config.umbilical_count(), config.module_count());
     let problem = Problem {
         nominal: &nominal,
@@ -543,7 +557,7 @@ pub fn constraints_of(
         grid: Vec::new(),
     };
     let (screen, all) = plants(config, &set)?;
-    let full = full_check(&problem, config, &set, &all, &screen, gains, false)?;
+    let full = full_check(&problem, config, &set, &all, &screen, k, prewarp_hz, false)?;
     Ok(full
         .bounds
         .into_iter()
@@ -597,7 +611,9 @@ pub fn design(
     let (gains, full) = loop {
         rounds += 1;
         let gains = rounded(&gains_at(&best.x));
-        let full = full_check(&problem, config, &set, &all, &screen, &gains, true)?;
+        let k = Controller::design(&nominal, &gains, Loops::BOTH)?;
+        let prewarp = Some(gains.acceleration_hz);
+        let full = full_check(&problem, config, &set, &all, &screen, &k, prewarp, true)?;
         let meets = full.bounds.iter().all(|b| !b.violated());
         if meets
             && passed
@@ -680,19 +696,20 @@ const ADD_PER_ROUND: usize = 4;
 /// The candidate `gains` on every plant of `all` (and the travel on the screen's plants),
 /// in order of cost: stability and the margin everywhere, then the other constraints
 /// everywhere, then mu (`with_mu`); a stage that fails ends the check.
+#[allow(clippy::too_many_arguments)] // the problem, the plants and the candidate, each used
 fn full_check(
     problem: &Problem<'_>,
     config: &Config,
     set: &UncertaintySet,
     all: &[Point],
     screen: &[(Point, Which)],
-    gains: &Gains,
+    k: &Controller,
+    prewarp_hz: Option<f64>,
     with_mu: bool,
 ) -> Result<FullCheck, DesignError> {
     let c = problem.constraints;
-    let k = Controller::design(problem.nominal, gains, Loops::BOTH)?;
     // The report's grid: 20 per decade and the nominal loops' resonances, in the goal band.
-    let cl = ClosedLoop::new(problem.nominal, &k);
+    let cl = ClosedLoop::new(problem.nominal, k);
     let mut modes = eigenvalues(&cl.a)
         .map(|e| resonances(&e))
         .unwrap_or_default();
@@ -727,7 +744,7 @@ fn full_check(
                     grid,
                     backoff: &NO_BACKOFF,
                 };
-                let check = check(p, &k, gains, &at, *w);
+                let check = check(p, k, prewarp_hz, &at, *w);
                 if check.violation(&NO_BACKOFF) > 0.0 {
                     failed.store(true, Ordering::Relaxed);
                 }
@@ -833,7 +850,7 @@ fn full_check(
             .par_iter()
             .filter(|(_, w)| w.constraints)
             .map(|(p, _)| {
-                let cl = ClosedLoop::new(&p.matrices, &k);
+                let cl = ClosedLoop::new(&p.matrices, k);
                 simultaneous_delay_margin(&cl, 4.0 * c.delay_margin)
             })
             .collect();
@@ -867,7 +884,7 @@ fn full_check(
         return Ok(out);
     }
     // Stage 3: mu's upper bound (the dearest check, once everything else passes).
-    let lft = Lft::new(config, set, &k)?;
+    let lft = Lft::new(config, set, k)?;
     let reaches = match mu_reaches(&lft, &mu_grid(&lft)?, MU_LIMIT) {
         Ok(r) => r,
         Err(MuCurveError::Pole(_)) => true,
