@@ -575,6 +575,41 @@ mod tests {
     }
 
     #[test]
+    fn a_realization_scaled_over_sixteen_decades_responds_as_its_unscaled_self() {
+        // The same system in coordinates x = T x~, T = diag(1e-8, 1e-3, 1e3, 1e8): the
+        // transfer function is unchanged; without the balancing the singularity test at
+        // 1 mHz tripped on the large off-diagonal entries (or the reduction lost digits).
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.0, 0.0, 1.0, 0.0, //
+                0.0, 0.0, 0.0, 1.0, //
+                -3.0, 1.0, -0.02, 0.01, //
+                1.0, -2.0, 0.01, -0.03,
+            ],
+        );
+        let b = DMatrix::from_row_slice(4, 2, &[0.0, 0.0, 0.0, 0.0, 1.0, 0.5, -0.2, 1.0]);
+        let c = DMatrix::from_row_slice(2, 4, &[1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.3, 0.0]);
+        let d = DMatrix::zeros(2, 2);
+        let t = [1e-8, 1e-3, 1e3, 1e8];
+        let a2 = DMatrix::from_fn(4, 4, |i, j| a[(i, j)] * t[j] / t[i]);
+        let b2 = DMatrix::from_fn(4, 2, |i, j| b[(i, j)] / t[i]);
+        let c2 = DMatrix::from_fn(2, 4, |i, j| c[(i, j)] * t[j]);
+        let plain = Hessenberg::new(&a, &b, &c, &d);
+        let scaled = Hessenberg::new(&a2, &b2, &c2, &d);
+        for hz in [1e-3, 0.1, 0.2251, 30.0] {
+            let (p, q) = (
+                plain.at(hz).unwrap(),
+                scaled.at(hz).expect("no false singularity"),
+            );
+            let size = p.iter().map(|z| z.modulus()).fold(0.0, f64::max);
+            let err = (q - &p).iter().map(|z| z.modulus()).fold(0.0, f64::max);
+            assert!(err <= 1e-12 * size, "{hz} Hz: {err:e} of {size:e}");
+        }
+    }
+
+    #[test]
     fn refined_grid_resolves_a_lightly_damped_peak() {
         // |H| = 1 / |1 - r^2 + 2 j zeta r| peaks at r = sqrt(1 - 2 zeta^2), |H| = 1/(2 zeta sqrt(1-zeta^2)).
         for (fn_hz, zeta) in [(0.1423, 0.004), (1.7, 0.02), (0.031, 0.15)] {
