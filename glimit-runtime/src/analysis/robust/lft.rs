@@ -78,14 +78,27 @@ fn stacked(m: &Matrices) -> DMatrix<f64> {
     s
 }
 
-impl Lft {
-    /// The LFT of the closed loop of `controller` (designed on any model) with the plants of
-    /// `set` around `config`.
-    pub fn new(
-        config: &Config,
-        set: &UncertaintySet,
-        controller: &Controller,
-    ) -> Result<Lft, LftError> {
+/// The uncertainty channels of the plant alone (module docs): `Delta S_j = L_j R_j` for
+/// every parameter, stacked, around the centre of the box.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Channels {
+    /// The plant at the centre of the box.
+    pub centre: Matrices,
+    /// `L_x`: from q to the plant's state.
+    pub lx: DMatrix<f64>,
+    /// `L_y`: from q to the sensors.
+    pub ly: DMatrix<f64>,
+    /// `R_x`: from the plant's state to p.
+    pub rx: DMatrix<f64>,
+    /// `R_u`: from the actuator forces to p.
+    pub ru: DMatrix<f64>,
+    /// The size r_j of each parameter's block, in the set's order.
+    pub blocks: Vec<usize>,
+}
+
+impl Channels {
+    /// The channels of the plants of `set` around `config`.
+    pub fn new(config: &Config, set: &UncertaintySet) -> Result<Channels, LftError> {
         let centre = set.centre();
         let plant = |values: &[f64]| {
             set.plant(config, values).map_err(|source| LftError::Model {
@@ -132,11 +145,34 @@ impl Lft {
             l.set_column(k, lk);
             rt.set_row(k, rk);
         }
-        let (lx, ly) = (l.rows(0, n).into_owned(), l.rows(n, ny).into_owned());
-        let (rx, ru) = (
-            rt.columns(0, n).into_owned(),
-            rt.columns(n, nu).into_owned(),
-        );
+        Ok(Channels {
+            lx: l.rows(0, n).into_owned(),
+            ly: l.rows(n, ny).into_owned(),
+            rx: rt.columns(0, n).into_owned(),
+            ru: rt.columns(n, nu).into_owned(),
+            centre: m0,
+            blocks,
+        })
+    }
+}
+
+impl Lft {
+    /// The LFT of the closed loop of `controller` (designed on any model) with the plants of
+    /// `set` around `config`.
+    pub fn new(
+        config: &Config,
+        set: &UncertaintySet,
+        controller: &Controller,
+    ) -> Result<Lft, LftError> {
+        let Channels {
+            centre: m0,
+            lx,
+            ly,
+            rx,
+            ru,
+            blocks,
+        } = Channels::new(config, set)?;
+        let (n, nu, nq) = (m0.a.nrows(), m0.b2.ncols(), lx.ncols());
         let k = controller;
         let nc = k.ac.nrows();
         // u = E (Dc Cs x + Cc xc + Dc Ly q), E = (I - Dc D2s)^-1.
