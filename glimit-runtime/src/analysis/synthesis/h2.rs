@@ -26,7 +26,9 @@
 //! and the optimal norm is `trace(B1' X B1) + trace(R1 F Y F')` (squared), which the tests
 //! hold against the closed loop's own norm from its Lyapunov equation.
 
-use nalgebra::DMatrix;
+use alloc::vec::Vec;
+
+use nalgebra::{Complex, DMatrix};
 
 use super::Lti;
 use super::sign::{SolveError, care, symmetric};
@@ -49,6 +51,10 @@ pub struct Generalized {
 /// The H2-optimal controller and what it was built from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct H2Design {
+    /// The closed loop's poles by the separation principle: the eigenvalues of `A + B2 F`
+    /// and of `A + L C2` (each of the plant's order, far better conditioned than the
+    /// closed loop of twice the order whose eigenvalues they are).
+    pub poles: Vec<Complex<f64>>,
     /// The controller `y -> u`, strictly proper, of the plant's order.
     pub controller: Lti,
     /// The control Riccati solution.
@@ -153,6 +159,61 @@ pub fn h2syn(p: &Generalized) -> Result<H2Design, H2Error> {
         return Err(H2Error::Feedthrough);
     }
     let (_, _, nu, _, ny) = p.dimensions();
+    let Scaled {
+        plant: q,
+        d,
+        d_inv,
+        l1_inv_t,
+        l2_inv,
+    } = scaled(p)?;
+    let normalized = normalized_h2syn(&q)?;
+    // Back: x = D x~, u = L1^-T u~, y~ = L2^-1 y.
+    let k = &normalized.controller;
+    let controller = Lti {
+        a: &d * &k.a * &d_inv,
+        b: &d * &k.b * &l2_inv,
+        c: &l1_inv_t * &k.c * &d_inv,
+        d: DMatrix::zeros(nu, ny),
+    };
+    let f = &l1_inv_t * &normalized.f * &d_inv;
+    let l = &d * &normalized.l * &l2_inv;
+    let mut poles = Vec::new();
+    for m in [&p.a + &p.b2 * &f, &p.a + &l * &p.c2] {
+        if let Ok(e) = crate::analysis::eigen::eigenvalues(&crate::analysis::eigen::balance(&m)) {
+            poles.extend(e);
+        }
+    }
+    Ok(H2Design {
+        poles,
+        controller,
+        x: &d_inv * &normalized.x * &d_inv,
+        y: &d * &normalized.y * &d,
+        f,
+        l,
+        norm: normalized.norm,
+    })
+}
+
+/// The equivalent plant [`h2syn`] solves, and the maps back to the original.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scaled {
+    /// The plant with its states balanced (`x = D x~`) and its controls and measurements
+    /// normalized (`u = L1^-T u~`, `y~ = L2^-1 y`): `D12~' D12~ = I`, `D21~ D21~' = I`.
+    /// The same closed loops, norms and poles as the original for the controllers mapped
+    /// back: any solver may take it instead.
+    pub plant: Generalized,
+    /// `D`.
+    pub d: DMatrix<f64>,
+    /// `D^-1`.
+    pub d_inv: DMatrix<f64>,
+    /// `L1^-T`.
+    pub l1_inv_t: DMatrix<f64>,
+    /// `L2^-1`.
+    pub l2_inv: DMatrix<f64>,
+}
+
+/// [`Scaled`] of `p` (the checks of [`h2syn`] on `D12` and `D21` first).
+pub fn scaled(p: &Generalized) -> Result<Scaled, H2Error> {
     let l1 = cholesky_lower(&(p.d12.transpose() * &p.d12)).ok_or(H2Error::FreeControl)?;
     let l2 = cholesky_lower(&(&p.d21 * p.d21.transpose())).ok_or(H2Error::ExactMeasurement)?;
     let l1_inv_t = l1
@@ -160,13 +221,13 @@ pub fn h2syn(p: &Generalized) -> Result<H2Design, H2Error> {
         .try_inverse()
         .ok_or(H2Error::FreeControl)?
         .transpose();
-    let l2_inv = l2.clone().try_inverse().ok_or(H2Error::ExactMeasurement)?;
+    let l2_inv = l2.try_inverse().ok_or(H2Error::ExactMeasurement)?;
     let scale = state_scaling(p);
     let (d, d_inv) = (
         DMatrix::from_diagonal(&scale),
         DMatrix::from_diagonal(&scale.map(|x| 1.0 / x)),
     );
-    let q = Generalized {
+    let plant = Generalized {
         a: &d_inv * &p.a * &d,
         b1: &d_inv * &p.b1,
         b2: &d_inv * &p.b2 * &l1_inv_t,
@@ -177,22 +238,12 @@ pub fn h2syn(p: &Generalized) -> Result<H2Design, H2Error> {
         d21: &l2_inv * &p.d21,
         d22: &l2_inv * &p.d22 * &l1_inv_t,
     };
-    let normalized = normalized_h2syn(&q)?;
-    // Back: x = D x~, u = L1^-T u~, y~ = L2^-1 y.
-    let k = &normalized.controller;
-    let controller = Lti {
-        a: &d * &k.a * &d_inv,
-        b: &d * &k.b * &l2_inv,
-        c: &l1_inv_t * &k.c * &d_inv,
-        d: DMatrix::zeros(nu, ny),
-    };
-    Ok(H2Design {
-        controller,
-        x: &d_inv * &normalized.x * &d_inv,
-        y: &d * &normalized.y * &d,
-        f: &l1_inv_t * &normalized.f * &d_inv,
-        l: &d * &normalized.l * &l2_inv,
-        norm: normalized.norm,
+    Ok(Scaled {
+        plant,
+        d,
+        d_inv,
+        l1_inv_t,
+        l2_inv,
     })
 }
 
@@ -219,6 +270,7 @@ fn normalized_h2syn(p: &Generalized) -> Result<H2Design, H2Error> {
     };
     let squared = (p.b1.transpose() * &x * &p.b1).trace() + (&f * &y * f.transpose()).trace();
     Ok(H2Design {
+        poles: Vec::new(),
         controller,
         norm: libm::sqrt(squared.max(0.0)),
         x,
@@ -349,6 +401,23 @@ mod tests {
             let k = &design.controller;
             assert!((&k.b + &design.l).norm() <= 1e-12 * k.b.norm());
             assert!((&k.c - &design.f).norm() <= 1e-12 * k.c.norm());
+            // The poles by separation are the closed loop's.
+            let mut ours: Vec<_> = design.poles.clone();
+            let theirs = crate::analysis::eigen::eigenvalues(&cl.a).unwrap();
+            assert_eq!(ours.len(), theirs.len());
+            for z in &theirs {
+                let (i, d) = ours
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| (i, (p - z).norm()))
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .unwrap();
+                assert!(
+                    d < 1e-8 * (1.0 + z.norm()),
+                    "seed {seed}: {z} unmatched ({d:e})"
+                );
+                ours.remove(i);
+            }
             assert!(
                 (direct - design.norm).abs() < 1e-9 * design.norm,
                 "seed {seed}: {direct} vs {}",

@@ -15,7 +15,7 @@ pub mod sign;
 use nalgebra::{Complex, DMatrix};
 
 pub use h2::{Generalized, H2Design, H2Error, h2syn};
-pub use reduce::{ReduceError, balanced_truncation};
+pub use reduce::{Balanced, ReduceError, balanced_truncation};
 pub use sign::{SolveError, care, lyap};
 
 /// A linear time-invariant system `x' = A x + B u`, `y = C x + D u`.
@@ -48,13 +48,16 @@ impl Lti {
     }
 
     /// The H2 norm `sqrt(trace(C P C'))` with `A P + P A' + B B' = 0`, for a stable system
-    /// with `D = 0`; infinite otherwise.
+    /// with `D = 0`; infinite otherwise (the Lyapunov solver finds an unstable `A` itself,
+    /// [`sign::SolveError::NotStable`]).
     pub fn h2_norm(&self) -> f64 {
-        if self.d.iter().any(|x| *x != 0.0) || !self.is_stable() {
+        if self.d.iter().any(|x| *x != 0.0) {
             return f64::INFINITY;
         }
-        match lyap(&self.a, &(&self.b * self.b.transpose())) {
-            Ok(p) => libm::sqrt((&self.c * p * self.c.transpose()).trace().max(0.0)),
+        // Balanced first (an exact similarity): a closed loop's states span many decades.
+        let s = reduce::diagonally_balanced(self);
+        match lyap(&s.a, &(&s.b * s.b.transpose())) {
+            Ok(p) => libm::sqrt((&s.c * p * s.c.transpose()).trace().max(0.0)),
             Err(_) => f64::INFINITY,
         }
     }

@@ -40,7 +40,7 @@ pub enum ReduceError {
 
 /// The Hankel singular values of a stable system, largest first.
 pub fn hankel_singular_values(sys: &Lti) -> Result<Vec<f64>, ReduceError> {
-    let (lp, lq) = gramian_factors(sys)?;
+    let (lp, lq) = gramian_factors(&diagonally_balanced(sys))?;
     let svd = (lq.transpose() * lp).svd(false, false);
     let mut s: Vec<f64> = svd.singular_values.iter().copied().collect();
     s.sort_by(|a, b| b.total_cmp(a));
@@ -85,59 +85,114 @@ pub fn split(sys: &Lti) -> Result<(Lti, Lti), ReduceError> {
     Ok((stable, unstable))
 }
 
-/// `sys` reduced to `order` states: its antistable part whole, its stable part by balanced
-/// truncation (module docs).
+/// `sys` reduced to (at most) `order` states: its antistable part whole, its stable part by
+/// balanced truncation (module docs), balanced first ([`diagonally_balanced`]); fewer
+/// states when fewer have a Hankel singular value above rounding.
 pub fn balanced_truncation(sys: &Lti, order: usize) -> Result<Lti, ReduceError> {
     if order >= sys.order() {
         return Ok(sys.clone());
     }
-    let (stable, unstable) = split(sys)?;
-    let nu = unstable.order();
-    if order < nu {
-        return Err(ReduceError::BelowUnstable {
-            order,
-            unstable: nu,
+    Balanced::new(sys)?.truncate(order)
+}
+
+/// A system in balanced form, from which every truncation is its leading states.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Balanced {
+    /// The stable part's balanced realization, its states in decreasing Hankel singular
+    /// value (only those above 1e-12 of the largest: the others are uncontrollable or
+    /// unobservable).
+    pub stable: Lti,
+    /// The antistable part, kept whole.
+    pub unstable: Lti,
+    /// The stable part's Hankel singular values, largest first (every one).
+    pub hankel: Vec<f64>,
+}
+
+impl Balanced {
+    /// The balanced form of `sys` (module docs).
+    pub fn new(sys: &Lti) -> Result<Balanced, ReduceError> {
+        let (stable, unstable) = split(&diagonally_balanced(sys))?;
+        let (lp, lq) = gramian_factors(&stable)?;
+        let svd = (lq.transpose() * &lp).svd(true, true);
+        let (u, vt) = (
+            svd.u.ok_or(ReduceError::Svd)?,
+            svd.v_t.ok_or(ReduceError::Svd)?,
+        );
+        let mut order_of: Vec<usize> = (0..svd.singular_values.len()).collect();
+        order_of.sort_by(|a, b| svd.singular_values[*b].total_cmp(&svd.singular_values[*a]));
+        let hankel: Vec<f64> = order_of.iter().map(|i| svd.singular_values[*i]).collect();
+        // States of a Hankel singular value below rounding (1e-12 of the largest) are
+        // uncontrollable or unobservable: never kept, whatever the order asked.
+        let floor = 1e-12 * svd.singular_values.max();
+        let kept: Vec<usize> = order_of
+            .into_iter()
+            .filter(|i| svd.singular_values[*i] > floor)
+            .collect();
+        let scale: Vec<f64> = kept
+            .iter()
+            .map(|i| 1.0 / libm::sqrt(svd.singular_values[*i]))
+            .collect();
+        let n = stable.order();
+        let t = DMatrix::from_fn(n, kept.len(), |row, j| {
+            (0..vt.ncols())
+                .map(|k| lp[(row, k)] * vt[(kept[j], k)])
+                .sum::<f64>()
+                * scale[j]
         });
+        let lq_t = lq.transpose();
+        let ti = DMatrix::from_fn(kept.len(), n, |j, col| {
+            (0..u.nrows())
+                .map(|k| u[(k, kept[j])] * lq_t[(k, col)])
+                .sum::<f64>()
+                * scale[j]
+        });
+        Ok(Balanced {
+            stable: Lti {
+                a: &ti * &stable.a * &t,
+                b: &ti * &stable.b,
+                c: &stable.c * &t,
+                d: stable.d.clone(),
+            },
+            unstable,
+            hankel,
+        })
     }
-    let r = order - nu;
-    let (lp, lq) = gramian_factors(&stable)?;
-    let svd = (lq.transpose() * &lp).svd(true, true);
-    let (u, vt) = (
-        svd.u.ok_or(ReduceError::Svd)?,
-        svd.v_t.ok_or(ReduceError::Svd)?,
-    );
-    let mut order_of: Vec<usize> = (0..svd.singular_values.len()).collect();
-    order_of.sort_by(|a, b| svd.singular_values[*b].total_cmp(&svd.singular_values[*a]));
-    let kept: Vec<usize> = order_of
-        .into_iter()
-        .take(r)
-        .filter(|i| svd.singular_values[*i] > 0.0)
-        .collect();
-    let scale: Vec<f64> = kept
-        .iter()
-        .map(|i| 1.0 / libm::sqrt(svd.singular_values[*i]))
-        .collect();
-    let n = stable.order();
-    let t = DMatrix::from_fn(n, kept.len(), |row, j| {
-        (0..vt.nrows())
-            .map(|k| lp[(row, k)] * vt[(kept[j], k)])
-            .sum::<f64>()
-            * scale[j]
-    });
-    let lq_t = lq.transpose();
-    let ti = DMatrix::from_fn(kept.len(), n, |j, col| {
-        (0..u.nrows())
-            .map(|k| u[(k, kept[j])] * lq_t[(k, col)])
-            .sum::<f64>()
-            * scale[j]
-    });
-    let reduced = Lti {
-        a: &ti * &stable.a * &t,
-        b: &ti * &stable.b,
-        c: &stable.c * &t,
-        d: stable.d.clone(),
-    };
-    Ok(sum(&reduced, &unstable))
+
+    /// The truncation to (at most) `order` states: the antistable part and the leading
+    /// `order - unstable` balanced states.
+    pub fn truncate(&self, order: usize) -> Result<Lti, ReduceError> {
+        let nu = self.unstable.order();
+        if order < nu {
+            return Err(ReduceError::BelowUnstable {
+                order,
+                unstable: nu,
+            });
+        }
+        let r = (order - nu).min(self.stable.order());
+        let s = &self.stable;
+        let leading = Lti {
+            a: s.a.view((0, 0), (r, r)).into_owned(),
+            b: s.b.rows(0, r).into_owned(),
+            c: s.c.columns(0, r).into_owned(),
+            d: s.d.clone(),
+        };
+        Ok(sum(&leading, &self.unstable))
+    }
+}
+
+/// The same system with its states scaled by the powers of two of
+/// [`crate::analysis::eigen::balancing`] (`D^-1 A D`, `D^-1 B`, `C D`): a synthesized
+/// controller's states differ in scale by many decades, which the Gramians' accuracy does
+/// not survive.
+pub fn diagonally_balanced(sys: &Lti) -> Lti {
+    let d = crate::analysis::eigen::balancing(&sys.a);
+    let a = &sys.a;
+    Lti {
+        a: DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * d[j] / d[i]),
+        b: DMatrix::from_fn(sys.b.nrows(), sys.b.ncols(), |i, j| sys.b[(i, j)] / d[i]),
+        c: DMatrix::from_fn(sys.c.nrows(), sys.c.ncols(), |i, j| sys.c[(i, j)] * d[j]),
+        d: sys.d.clone(),
+    }
 }
 
 /// The parallel connection `G1 + G2` (same inputs, outputs added).
@@ -249,6 +304,42 @@ mod tests {
                 assert!((p[(i, i)] - sigma[i]).abs() < 1e-8 * sigma[0], "{i}");
             }
         }
+    }
+
+    #[test]
+    fn a_realization_scaled_over_twelve_decades_truncates_as_well() {
+        // The same system with its states scaled by 1e-6 .. 1e6: the Gramians of the raw
+        // realization span 24 decades, the balanced ones do not.
+        let g = stable_random(12, 5);
+        let d: Vec<f64> = (0..12).map(|i| libm::pow(10.0, i as f64 - 6.0)).collect();
+        let scaled = Lti {
+            a: DMatrix::from_fn(12, 12, |i, j| g.a[(i, j)] * d[j] / d[i]),
+            b: DMatrix::from_fn(12, 2, |i, j| g.b[(i, j)] / d[i]),
+            c: DMatrix::from_fn(3, 12, |i, j| g.c[(i, j)] * d[j]),
+            d: g.d.clone(),
+        };
+        let sigma = hankel_singular_values(&g).unwrap();
+        for r in [3, 6, 9] {
+            let reduced = balanced_truncation(&scaled, r).unwrap();
+            assert!(reduced.is_stable(), "order {r}");
+            let bound = 2.0 * sigma[r..].iter().sum::<f64>();
+            assert!(
+                peak_error(&g, &reduced) <= bound * (1.0 + 1e-6),
+                "order {r}"
+            );
+        }
+        // States no input reaches are never kept: two of them, and 11 states asked for.
+        let mut deaf = g.clone();
+        for i in 0..2 {
+            deaf.b.row_mut(i).fill(0.0);
+            deaf.a.row_mut(i).fill(0.0);
+            deaf.a[(i, i)] = -1.0 - i as f64;
+        }
+        let hsv = hankel_singular_values(&deaf).unwrap();
+        assert!(hsv[10] < 1e-12 * hsv[0], "{hsv:?}");
+        let kept = balanced_truncation(&deaf, 11).unwrap();
+        assert_eq!(kept.order(), 10);
+        assert!(peak_error(&deaf, &kept) < 1e-8 * hsv[0]);
     }
 
     #[test]

@@ -38,6 +38,9 @@ pub enum SolveError {
         "the sign iteration met a singular matrix at step {0} (an eigenvalue on the imaginary axis)"
     )]
     Singular(usize),
+    /// `A` of a Lyapunov equation is not stable: its sign is not `-I`.
+    #[error("the matrix is not stable (its sign is not -I)")]
+    NotStable,
     /// The iteration did not converge within [`MAX_ITERATIONS`] steps.
     #[error("the sign iteration did not converge in {MAX_ITERATIONS} steps")]
     NoConvergence,
@@ -155,8 +158,9 @@ pub fn riccati_residual(
 }
 
 /// The solution of `A X + X A' + Q = 0` for a stable `A` (every eigenvalue in the open left
-/// half-plane); an unstable `A` gives an error or a matrix that does not solve it, so callers
-/// check stability first.
+/// half-plane); an unstable `A` is [`SolveError::NotStable`], found by the iteration itself
+/// (it converges to `sign(A)`, which is `-I` exactly when `A` is stable), so no eigenvalue
+/// problem is needed.
 pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
     let n = a.nrows();
     if !a.is_square() || q.shape() != (n, n) {
@@ -189,6 +193,10 @@ pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveErr
         }
         if change <= 1e-9 * size {
             let (inverse, _) = inverse_and_log_det(&ak).ok_or(SolveError::Singular(step + 1))?;
+            let sign = (&ak + &inverse) * 0.5;
+            if (sign + DMatrix::identity(n, n)).norm() > 1e-6 * libm::sqrt(n as f64) {
+                return Err(SolveError::NotStable);
+            }
             let q_last = (&qk + &inverse * &qk * inverse.transpose()) * 0.5;
             return Ok(symmetric(&(q_last * 0.5)));
         }
