@@ -6,6 +6,7 @@
 //! error, `file:line:col: key: message`, and exits with 2.
 
 mod cli;
+mod compare;
 mod report;
 mod robust;
 
@@ -79,6 +80,22 @@ struct DesignArgs {
     /// Where `--tradeoff` writes its files [default: target/glimit-tradeoff/SPEC_STEM].
     #[arg(long, value_name = "DIR", requires = "tradeoff")]
     out: Option<PathBuf>,
+    /// Also the model-based reference (a weighted H2 synthesis of the whole plant, reduced by
+    /// balanced truncation) and both controllers through the same robust analysis, side by
+    /// side: whether the structure or the physics limits the margin.
+    #[arg(long)]
+    reference: bool,
+    /// Write the reference's generalized plant, its full-order controller and the library's
+    /// closed-loop H2 norm and poles as JSON to this file (for an independent synthesis,
+    /// `.ci/h2syn_check.py`).
+    #[arg(long, value_name = "PATH", requires = "reference")]
+    plant: Option<PathBuf>,
+    /// Monte Carlo draws of `--reference`'s analyses (at least 1).
+    #[arg(long, default_value_t = 10_000, requires = "reference", value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    draws: usize,
+    /// The seed of `--reference`'s Monte Carlo.
+    #[arg(long, default_value_t = 1, requires = "reference")]
+    seed: u64,
 }
 
 #[derive(Args)]
@@ -673,6 +690,9 @@ fn design_command(args: &DesignArgs) -> Result<String, Vec<String>> {
     } else {
         None
     };
+    if let Some(path) = &args.plant {
+        probe_output(path)?;
+    }
     let d = Report::design(&spec, &reference).map_err(|e| vec![format!("{file}: {e}")])?;
     let mut out = String::new();
     let _ = writeln!(out, "{} ({file})", spec.name);
@@ -680,6 +700,22 @@ fn design_command(args: &DesignArgs) -> Result<String, Vec<String>> {
         let _ = writeln!(out, "{line}");
     }
     out.push_str(&robust::control_table(&d.gains));
+    if args.reference {
+        let options = Options {
+            draws: args.draws,
+            seed: args.seed,
+        };
+        let c = Report::comparison(&spec, &reference, &d, options)
+            .map_err(|e| vec![format!("{file}: {e}")])?;
+        out.push('\n');
+        for line in compare::lines(&c) {
+            let _ = writeln!(out, "{line}");
+        }
+        if let Some(path) = &args.plant {
+            let text = glimit::export::generalized_plant_json(&spec.name, &c.design);
+            std::fs::write(path, text + "\n").map_err(|e| output_error(path, &e))?;
+        }
+    }
     if let Some(dir) = tradeoff_dir {
         out.push('\n');
         out.push_str(&tradeoff(&file, &dir, &spec, &reference, &d)?);

@@ -62,6 +62,11 @@ pub fn bound_text(b: &Bound) -> String {
             length_text(b.value),
             length_text(b.limit)
         ),
+        Constraint::DelayMargin if b.at_search_end() => format!(
+            "delay margin {:.2} ms or more, every actuator at once (at least {:.2} ms)",
+            b.value * 1e3,
+            b.limit * 1e3
+        ),
         Constraint::DelayMargin => format!(
             "delay margin {:.2} ms, every actuator at once (at least {:.2} ms)",
             b.value * 1e3,

@@ -22,6 +22,7 @@ mod hardening;
 mod noise;
 mod noise_report;
 mod numbers;
+mod reference;
 mod report;
 mod report_files;
 mod report_snapshots;

@@ -377,3 +377,56 @@ pub fn mu_samples(
         "points": points,
     }))?)
 }
+
+/// The model-based reference's generalized plant, its full-order H2 controller and what the
+/// library finds for their closed loop (the H2 norm from the Riccati solutions and from the
+/// closed loop's Lyapunov equation, the closed-loop poles by the separation principle), and
+/// the plant as the solver takes it (`scaled`, [`crate::analysis::synthesis::h2::Scaled`]),
+/// for an independent synthesis to
+/// check against (`glimit design SPEC --reference --plant FILE`). The plant is
+/// `x' = A x + B1 w + B2 u`, `z = C1 x + D11 w + D12 u`, `y = C2 x + D21 w + D22 u`.
+pub fn generalized_plant_json(
+    name: &str,
+    design: &crate::analysis::robust::design::reference::ReferenceDesign,
+) -> String {
+    let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
+        m.row_iter().map(|r| r.iter().copied().collect()).collect()
+    };
+    let p = &design.plant;
+    let k = &design.synthesis.controller;
+    let closed = p.close(k);
+    let poles: Vec<[f64; 2]> = design
+        .synthesis
+        .poles
+        .iter()
+        .map(|l| [l.re, l.im])
+        .collect();
+    let w = &design.weights;
+    let scaled = crate::analysis::synthesis::h2::scaled(p).ok().map(|s| {
+        let q = &s.plant;
+        serde_json::json!({
+            "a": rows(&q.a), "b1": rows(&q.b1), "b2": rows(&q.b2),
+            "c1": rows(&q.c1), "c2": rows(&q.c2),
+            "d11": rows(&q.d11), "d12": rows(&q.d12), "d21": rows(&q.d21), "d22": rows(&q.d22),
+        })
+    });
+    let value = serde_json::json!({
+        "spec": name,
+        "convention": "x' = A x + B1 w + B2 u; z = C1 x + D11 w + D12 u; y = C2 x + D21 w + D22 u; controller xk' = Ak xk + Bk y, u = Ck xk + Dk y",
+        "scaled": scaled,
+        "a": rows(&p.a), "b1": rows(&p.b1), "b2": rows(&p.b2),
+        "c1": rows(&p.c1), "c2": rows(&p.c2),
+        "d11": rows(&p.d11), "d12": rows(&p.d12), "d21": rows(&p.d21), "d22": rows(&p.d22),
+        "controller": {"a": rows(&k.a), "b": rows(&k.b), "c": rows(&k.c), "d": rows(&k.d)},
+        "h2_norm_riccati": finite_or_null(design.synthesis.norm),
+        "h2_norm_closed_loop": finite_or_null(closed.h2_norm()),
+        "closed_loop_poles": poles,
+        "weights": {
+            "travel": w.travel, "effort": w.effort, "unmodelled": w.unmodelled,
+            "position_noise_m": w.position_noise, "accel_noise_m_s2": w.accel_noise,
+            "force_noise": w.force_noise, "rolloff_hz": w.rolloff_hz,
+            "robustness": w.robustness, "robustness_hz": w.robustness_hz,
+        },
+    });
+    serde_json::to_string_pretty(&value).expect("JSON of plain numbers")
+}

@@ -47,7 +47,8 @@ use crate::contract;
 
 pub use check::{CHECK_HZ, check_values};
 pub use json::{
-    Meta, controller_json, json, json_matrices, json_with_meta, mu_samples, try_json_matrices,
+    Meta, controller_json, generalized_plant_json, json, json_matrices, json_with_meta, mu_samples,
+    try_json_matrices,
 };
 #[cfg(feature = "spec")]
 pub(crate) use json::{bounds_value, margins_value};

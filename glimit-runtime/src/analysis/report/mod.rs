@@ -158,6 +158,9 @@ pub enum ReportError {
     /// A case cannot run.
     #[error(transparent)]
     Case(#[from] RunError),
+    /// The model-based reference cannot be made.
+    #[error(transparent)]
+    Reference(#[from] crate::analysis::robust::design::reference::ReferenceError),
 }
 
 /// Everything the analysis of one spec concludes.
@@ -196,6 +199,26 @@ impl Report {
             reference.config(),
             &ranges,
             &spec.constraints(&ranges),
+        )?)
+    }
+
+    /// The fixed-structure `design` of `spec` against the model-based reference
+    /// ([`crate::analysis::robust::design::compare`]), both assessed with `options`' draws
+    /// (`glimit design --reference`).
+    pub fn comparison(
+        spec: &Spec,
+        reference: &Reference,
+        design: &Design,
+        options: Options,
+    ) -> Result<crate::analysis::robust::design::compare::Comparison, ReportError> {
+        let ranges = spec.ranges();
+        Ok(crate::analysis::robust::design::compare::compare(
+            reference.config(),
+            &ranges,
+            &spec.constraints(&ranges),
+            design,
+            options.draws,
+            options.seed,
         )?)
     }
 

@@ -68,7 +68,7 @@ impl Default for Unmodelled {
 
 impl Unmodelled {
     /// `tau` (s) of the weight: `|w(j 2 pi f_100)| = 1`.
-    fn tau(&self) -> f64 {
+    pub(crate) fn tau(&self) -> f64 {
         let r0 = self.level;
         let r_inf = HIGH_FREQUENCY_LEVEL;
         libm::sqrt((1.0 - r0 * r0) / (1.0 - 1.0 / (r_inf * r_inf)))

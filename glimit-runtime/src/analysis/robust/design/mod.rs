@@ -26,8 +26,15 @@
 //! from there (at most [`MAX_ROUNDS`] rounds). Cheap screens first, the full check last: the
 //! candidate taken has passed every check on every plant, or the design says which
 //! constraint it misses and by how much.
+//!
+//! Beside it: [`tradeoff`] (the design again with one constraint moved), [`mod@reference`] (a
+//! model-based controller of no fixed structure, a weighted H2 synthesis of the whole plant)
+//! and [`compare`] (both through the same analysis: whether the structure or the physics
+//! limits the margin).
 
 mod checks;
+pub mod compare;
+pub mod reference;
 pub mod simplex;
 pub mod tradeoff;
 
@@ -65,6 +72,10 @@ pub const DESIGN_SEED: u64 = 0x6c_696d_6974; // "limit"
 
 /// The default of `design.delay_margin_ms`: 5 ms with every actuator delayed at once.
 pub const DEFAULT_DELAY_MARGIN: f64 = 5e-3;
+
+/// How far beyond its limit the delay margin is searched (a multiple of the limit): a
+/// [`Bound`] of the delay margin at this multiple means "at least this".
+pub const DELAY_SEARCH: f64 = 4.0;
 
 /// The search box of each gain: name, lower and upper bound, and whether the search moves
 /// in its logarithm. Each is wider than any g-LIMIT-like design needs: a corner of 0.1 mHz
@@ -215,6 +226,13 @@ impl Bound {
             Constraint::DelayMargin => self.value <= 1.12 * self.limit,
             _ => self.value >= 0.93 * self.limit,
         }
+    }
+
+    /// Whether the value is the end of its search rather than a value found: a delay margin
+    /// of [`DELAY_SEARCH`] times its limit is at least that.
+    pub fn at_search_end(&self) -> bool {
+        self.constraint == Constraint::DelayMargin
+            && self.value >= DELAY_SEARCH * self.limit * (1.0 - 1e-9)
     }
 
     /// Whether the value breaks the limit.
@@ -851,7 +869,7 @@ fn full_check(
             .filter(|(_, w)| w.constraints)
             .map(|(p, _)| {
                 let cl = ClosedLoop::new(&p.matrices, k);
-                simultaneous_delay_margin(&cl, 4.0 * c.delay_margin)
+                simultaneous_delay_margin(&cl, DELAY_SEARCH * c.delay_margin)
             })
             .collect();
         let smallest = margins.into_iter().fold(f64::INFINITY, f64::min);

@@ -1,0 +1,119 @@
+//! `glimit design --reference` as text: the fixed-structure design and the model-based
+//! reference side by side, and what limits the margin, all read from the library's
+//! [`Comparison`].
+
+use crate::cli::format::length_text;
+use glimit::analysis::robust::Verdict;
+use glimit::analysis::robust::design::Constraint;
+use glimit::analysis::robust::design::compare::{Comparison, Limit, Row, STRUCTURE_TOLERANCE_DB};
+
+/// The comparison's lines.
+pub fn lines(c: &Comparison) -> Vec<String> {
+    let d = &c.design;
+    let w = &d.weights;
+    let mut out = vec![
+        format!(
+            "model-based reference: weighted H2 of the whole plant (goal shape, travel, effort, unmodelled dynamics, delay and actuator lag, the set's uncertainty channels), order {} reduced from {} by balanced truncation",
+            d.order,
+            d.synthesis.controller.order()
+        ),
+        format!(
+            "  {} syntheses, {} within the nominal screen; taken: travel weight {:.3}, noise {:.2} micro-m and {:.2} micro-g, uncertainty channels {}",
+            d.candidates,
+            d.feasible,
+            w.travel,
+            w.position_noise * 1e6,
+            w.accel_noise / glimit::analysis::robust::design::reference::MICRO_G,
+            w.robustness
+        ),
+        format!(
+            "  {:<34}{:<26}{}",
+            "", "fixed structure", "model-based reference"
+        ),
+    ];
+    let row = |name: &str, f: &dyn Fn(&Row) -> String| {
+        format!("  {name:<34}{:<26}{}", f(&c.fixed), f(&c.reference))
+    };
+    out.push(row("order (states)", &|r| r.order.to_string()));
+    out.push(row("verdict", &|r| verdict_word(&r.verdict).into()));
+    out.push(row("smallest margin, every plant", &|r| dbs(r.margin_db)));
+    out.push(row("nominal margin", &|r| dbs(r.nominal_margin_db)));
+    out.push(row("mu's peak upper bound", &|r| {
+        r.assessment
+            .mu
+            .as_ref()
+            .map_or(String::from("none (unstable)"), |m| {
+                format!("{:.3}", m.peak_upper)
+            })
+    }));
+    for (name, constraint) in [
+        ("travel, worst plant", Constraint::Travel),
+        ("delay margin, every actuator", Constraint::DelayMargin),
+        ("sampled loop, largest modulus", Constraint::Sampled),
+        ("unmodelled dynamics bound", Constraint::Unmodelled),
+    ] {
+        out.push(row(name, &|r| bound_cell(r, constraint)));
+    }
+    out.push(format!("finding: {}", limit_text(&c.limit())));
+    out
+}
+
+fn dbs(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.2} dB")
+    } else {
+        String::from("none (unbounded)")
+    }
+}
+
+fn verdict_word(v: &Verdict) -> &'static str {
+    match v {
+        Verdict::MeetsRobustly { .. } => "meets robustly",
+        Verdict::MeetsNominally { .. } => "meets nominally",
+        Verdict::Misses { .. } => "misses",
+        Verdict::MissesConstraint { .. } => "misses a constraint",
+    }
+}
+
+fn bound_cell(r: &Row, constraint: Constraint) -> String {
+    let Some(b) = r.bound(constraint) else {
+        return String::from("not checked");
+    };
+    let flag = if b.violated() { " VIOLATED" } else { "" };
+    match constraint {
+        Constraint::Travel => format!(
+            "{} (limit {}){flag}",
+            length_text(b.value),
+            length_text(b.limit)
+        ),
+        Constraint::DelayMargin if b.at_search_end() => format!(
+            "{:.2} ms or more (at least {:.2})",
+            b.value * 1e3,
+            b.limit * 1e3
+        ),
+        Constraint::DelayMargin => format!(
+            "{:.2} ms (at least {:.2}){flag}",
+            b.value * 1e3,
+            b.limit * 1e3
+        ),
+        Constraint::Sampled => format!("{:.7}{flag}", b.value),
+        _ => format!("{:.3} (below {:.0}){flag}", b.value, b.limit),
+    }
+}
+
+fn limit_text(l: &Limit) -> String {
+    match *l {
+        Limit::Structure { by_db } if by_db.is_infinite() => String::from(
+            "the structure limits the margin: the fixed structure misses a constraint or robust stability, the model-based reference meets them all",
+        ),
+        Limit::Structure { by_db } => format!(
+            "the structure limits the margin: the model-based reference, under the same constraints, reaches {by_db:.2} dB more"
+        ),
+        Limit::Physics { by_db } => format!(
+            "the structure is not the limit: under the same constraints the model-based reference reaches no more (the fixed structure's margin is {by_db:.2} dB above it; within {STRUCTURE_TOLERANCE_DB} dB counts as equal), so the declared constraints and the plant hold the margin where it is"
+        ),
+        Limit::Inconclusive => String::from(
+            "inconclusive: the model-based reference misses robust stability or a constraint, so it says nothing about the structure",
+        ),
+    }
+}
