@@ -144,6 +144,10 @@ struct ReportArgs {
     set: Vec<(String, f64)>,
     #[command(flatten)]
     sampling: Sampling,
+    /// (`report` only) Also the model-based reference beside the report's controller, in the
+    /// summary (`glimit design SPEC --reference` says what it is; about a minute more).
+    #[arg(long)]
+    reference: bool,
 }
 
 /// The Monte Carlo over the declared uncertainty set.
@@ -312,6 +316,11 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
     let (spec, reference) = load_for_control(&args.spec, &args.set)?;
     let file = args.spec.display().to_string();
     let fail = |e: &dyn std::fmt::Display| vec![format!("{file}: {e}")];
+    if args.reference && !matches!(task, Task::Report) {
+        return Err(fail(
+            &"--reference is for `glimit report` (and `glimit design`)",
+        ));
+    }
     let dir = output_dir(args)?;
     let parts = match task {
         Task::Report => Parts::Report,
@@ -324,7 +333,10 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
     };
     report::preflight(parts, &dir).map_err(write_error)?;
     let started = std::time::SystemTime::now();
-    let mut steps = cli::progress::Steps::new(parts.stages().len() + 1, args.sampling.timings);
+    let mut steps = cli::progress::Steps::new(
+        parts.stages().len() + 1 + usize::from(args.reference),
+        args.sampling.timings,
+    );
     let options = Options {
         draws: args.sampling.draws,
         seed: args.sampling.seed,
@@ -333,8 +345,20 @@ fn analyse(args: &ReportArgs, task: Task) -> Result<String, Vec<String>> {
         steps.start(&cli::summary::stage_text(stage))
     })
     .map_err(|e| fail(&e))?;
+    let mut comparison = String::new();
+    if args.reference {
+        steps.start("model-based reference");
+        let Some(fixed) = report.row() else {
+            return Err(fail(&"the report has no robustness part to compare"));
+        };
+        let c = Report::comparison(&spec, &reference, fixed, options).map_err(|e| fail(&e))?;
+        comparison.push('\n');
+        for line in compare::lines(&c) {
+            let _ = writeln!(comparison, "{line}");
+        }
+    }
     steps.start("plots and files");
-    let text = cli::summary::summary(&report, &file, &dir.display().to_string());
+    let text = cli::summary::summary(&report, &file, &dir.display().to_string()) + &comparison;
     let bytes = std::fs::read(&args.spec).map_err(|e| fail(&e))?;
     let meta = glimit::export::Meta::new(&spec.name, &file, &bytes);
     report::write_all(&report, &meta, &text, &dir).map_err(write_error)?;
@@ -705,8 +729,9 @@ fn design_command(args: &DesignArgs) -> Result<String, Vec<String>> {
             draws: args.draws,
             seed: args.seed,
         };
-        let c = Report::comparison(&spec, &reference, &d, options)
-            .map_err(|e| vec![format!("{file}: {e}")])?;
+        let fail = |e: glimit::analysis::report::ReportError| vec![format!("{file}: {e}")];
+        let fixed = Report::design_row(&spec, &reference, &d, options).map_err(fail)?;
+        let c = Report::comparison(&spec, &reference, fixed, options).map_err(fail)?;
         out.push('\n');
         for line in compare::lines(&c) {
             let _ = writeln!(out, "{line}");

@@ -10,7 +10,9 @@ use glimit::analysis::eigen::eigenvalues;
 use glimit::analysis::freq::{Site, goal, log_grid, site_map, sites};
 use glimit::analysis::robust::UncertaintySet;
 use glimit::analysis::robust::delay::simultaneous_delay_margin;
-use glimit::analysis::robust::design::compare::{Limit, STRUCTURE_TOLERANCE_DB, compare, limit};
+use glimit::analysis::robust::design::compare::{
+    Limit, STRUCTURE_TOLERANCE_DB, compare, design_row, limit,
+};
 use glimit::analysis::robust::design::reference::{
     MICRO_G, REDUCTION_LOSS_DB, Weights, as_controller, generalized_plant, reference,
 };
@@ -254,7 +256,8 @@ fn the_comparison_names_what_limits_the_margin_on_each_side() {
     let ranges = spec.ranges();
     let constraints = spec.constraints(&ranges);
     let design = glimit::analysis::robust::design(&config, &ranges, &constraints).unwrap();
-    let c = compare(&config, &ranges, &constraints, &design, 20, 1).unwrap();
+    let fixed = design_row(&config, &ranges, &design, 20, 1).unwrap();
+    let c = compare(&config, &ranges, &constraints, fixed, 20, 1).unwrap();
     assert_eq!(c.fixed.order, 12);
     assert_eq!(c.reference.order, c.design.order);
     // Each row's margins are its assessment's.
@@ -348,9 +351,17 @@ fn design_reference_prints_both_and_writes_the_plant_only_where_it_can() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("cannot write the output"), "{stderr}");
-    // `--plant` without `--reference` is refused by the argument parser.
+    // `--plant` without `--reference` is refused by the argument parser, and `--reference`
+    // by the commands other than `report` and `design`, before any work.
     let out = crate::common::cli::glimit(&["design", &spec, "--plant", "x.json"]);
     assert_eq!(out.status.code(), Some(2));
+    let out = crate::common::cli::glimit(&["freq", &spec, "--reference"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("--reference is for `glimit report`"),
+        "{stderr}"
+    );
     // Written: the table with both columns, the finding, the plant's JSON.
     let plant = dir.join("plant.json");
     let stdout = crate::common::cli::run(&[

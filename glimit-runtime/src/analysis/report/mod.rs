@@ -202,13 +202,13 @@ impl Report {
         )?)
     }
 
-    /// The fixed-structure `design` of `spec` against the model-based reference
-    /// ([`crate::analysis::robust::design::compare`]), both assessed with `options`' draws
-    /// (`glimit design --reference`).
+    /// The model-based reference for `spec` beside `fixed`, the fixed-structure controller's
+    /// row ([`crate::analysis::robust::design::compare`]), assessed with `options`' draws
+    /// (`glimit design --reference`, `glimit report --reference`).
     pub fn comparison(
         spec: &Spec,
         reference: &Reference,
-        design: &Design,
+        fixed: crate::analysis::robust::design::compare::Row,
         options: Options,
     ) -> Result<crate::analysis::robust::design::compare::Comparison, ReportError> {
         let ranges = spec.ranges();
@@ -216,10 +216,38 @@ impl Report {
             reference.config(),
             &ranges,
             &spec.constraints(&ranges),
+            fixed,
+            options.draws,
+            options.seed,
+        )?)
+    }
+
+    /// The row of the fixed-structure `design` of `spec` for [`Report::comparison`],
+    /// assessed with `options`' draws.
+    pub fn design_row(
+        spec: &Spec,
+        reference: &Reference,
+        design: &Design,
+        options: Options,
+    ) -> Result<crate::analysis::robust::design::compare::Row, ReportError> {
+        Ok(crate::analysis::robust::design::compare::design_row(
+            reference.config(),
+            &spec.ranges(),
             design,
             options.draws,
             options.seed,
         )?)
+    }
+
+    /// The row of this report's own controller for [`Report::comparison`] (its assessment
+    /// and constraints, as the report judged them); `None` without the robustness part.
+    pub fn row(&self) -> Option<crate::analysis::robust::design::compare::Row> {
+        let r = self.robustness.as_ref()?;
+        Some(crate::analysis::robust::design::compare::Row::new(
+            r.assessment.controller.ac.nrows(),
+            r.assessment.clone(),
+            self.controller.constraints.clone(),
+        ))
     }
 
     /// The trade-off of the default design for `spec` along each declared axis

@@ -39,7 +39,14 @@ pub struct Row {
 }
 
 impl Row {
-    fn new(order: usize, assessment: Assessment, constraints: Vec<Bound>) -> Row {
+    /// The row of a controller of `order` states from its assessment and the design's
+    /// constraints as it meets them (robust stability and mu, the assessment's, are dropped
+    /// from them).
+    pub fn new(order: usize, assessment: Assessment, constraints: Vec<Bound>) -> Row {
+        let constraints = constraints
+            .into_iter()
+            .filter(|b| !matches!(b.constraint, Constraint::Stability | Constraint::Mu))
+            .collect();
         let (_, excess) = worst_excess(&assessment.grid, &assessment.envelope());
         let (_, nominal) = worst_excess(&assessment.grid, &assessment.nominal_worst());
         Row {
@@ -124,34 +131,42 @@ pub fn limit(fixed: &Row, reference: &Row) -> Limit {
     }
 }
 
-/// The fixed-structure `design` and the model-based reference for `config` over the set of
-/// `ranges` under `constraints`, each assessed with `draws` Monte Carlo draws from `seed`.
+/// The row of the fixed-structure `design` for `config` over the set of `ranges`, assessed
+/// with `draws` Monte Carlo draws from `seed`.
+pub fn design_row(
+    config: &Config,
+    ranges: &Ranges,
+    design: &Design,
+    draws: usize,
+    seed: u64,
+) -> Result<Row, ReferenceError> {
+    let set = UncertaintySet::new(*ranges, config.umbilical_count(), config.module_count());
+    let assessment = assess(config, &set, &design.gains, draws, seed)?;
+    Ok(Row::new(
+        design.controller.ac.nrows(),
+        assessment,
+        design.constraints.clone(),
+    ))
+}
+
+/// The model-based reference for `config` over the set of `ranges` under `constraints`,
+/// assessed with `draws` Monte Carlo draws from `seed`, beside `fixed` (the fixed-structure
+/// controller's row: [`design_row`], or a report's own assessment of its controller).
 pub fn compare(
     config: &Config,
     ranges: &Ranges,
     constraints: &Constraints,
-    design: &Design,
+    fixed: Row,
     draws: usize,
     seed: u64,
 ) -> Result<Comparison, ReferenceError> {
     let set = UncertaintySet::new(*ranges, config.umbilical_count(), config.module_count());
     let model = reference(config, ranges, constraints)?;
-    let fixed_assessment = assess(config, &set, &design.gains, draws, seed)?;
-    let fixed_constraints = design
-        .constraints
-        .iter()
-        .copied()
-        .filter(|b| !matches!(b.constraint, Constraint::Stability | Constraint::Mu))
-        .collect();
     let model_assessment = assess_controller(config, &set, &model.controller, draws, seed)?;
     let model_constraints =
         constraints_of_controller(config, ranges, constraints, &model.controller, None)?;
     Ok(Comparison {
-        fixed: Row::new(
-            design.controller.ac.nrows(),
-            fixed_assessment,
-            fixed_constraints,
-        ),
+        fixed,
         reference: Row::new(model.order, model_assessment, model_constraints),
         design: model,
     })

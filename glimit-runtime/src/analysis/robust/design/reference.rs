@@ -150,6 +150,9 @@ pub struct ReferenceDesign {
     /// Of [`ReferenceDesign::candidates`], those stable with the travel and the delay
     /// margin within their limits on the nominal plant.
     pub feasible: usize,
+    /// Whether the travel weight taken is an end of [`TRAVEL_WEIGHTS`] (the search box, not
+    /// the screen, stopped it).
+    pub weight_at_bound: bool,
 }
 
 /// Why no reference could be made.
@@ -476,6 +479,9 @@ pub fn reference(
         synthesis: best.synthesis,
         candidates: count,
         feasible,
+        weight_at_bound: TRAVEL_WEIGHTS
+            .iter()
+            .any(|b| (best.weights.travel / b - 1.0).abs() < 1e-9),
     })
 }
 
