@@ -537,9 +537,8 @@ mod tests {
         assert_eq!(max_sv3(&Matrix3::zeros()), 0.0);
     }
 
-    #[test]
-    fn hessenberg_response_matches_the_dense_solve() {
-        // A lightly damped 4-state system, 2 inputs, 3 outputs.
+    /// A lightly damped 4-state system with 2 inputs: `(A, B)`.
+    fn lightly_damped() -> (DMatrix<f64>, DMatrix<f64>) {
         let a = DMatrix::from_row_slice(
             4,
             4,
@@ -551,6 +550,13 @@ mod tests {
             ],
         );
         let b = DMatrix::from_row_slice(4, 2, &[0.0, 0.0, 0.0, 0.0, 1.0, 0.5, -0.2, 1.0]);
+        (a, b)
+    }
+
+    #[test]
+    fn hessenberg_response_matches_the_dense_solve() {
+        // The lightly damped system with 3 outputs.
+        let (a, b) = lightly_damped();
         let c = DMatrix::from_row_slice(
             3,
             4,
@@ -579,17 +585,7 @@ mod tests {
         // The same system in coordinates x = T x~, T = diag(1e-8, 1e-3, 1e3, 1e8): the
         // transfer function is unchanged; without the balancing the singularity test at
         // 1 mHz tripped on the large off-diagonal entries (or the reduction lost digits).
-        let a = DMatrix::from_row_slice(
-            4,
-            4,
-            &[
-                0.0, 0.0, 1.0, 0.0, //
-                0.0, 0.0, 0.0, 1.0, //
-                -3.0, 1.0, -0.02, 0.01, //
-                1.0, -2.0, 0.01, -0.03,
-            ],
-        );
-        let b = DMatrix::from_row_slice(4, 2, &[0.0, 0.0, 0.0, 0.0, 1.0, 0.5, -0.2, 1.0]);
+        let (a, b) = lightly_damped();
         let c = DMatrix::from_row_slice(2, 4, &[1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.3, 0.0]);
         let d = DMatrix::zeros(2, 2);
         let t = [1e-8, 1e-3, 1e3, 1e8];

@@ -59,11 +59,20 @@ pub fn sign(z: &DMatrix<f64>) -> Result<(DMatrix<f64>, usize), SolveError> {
     if !z.iter().all(|x| x.is_finite()) {
         return Err(SolveError::NonFinite);
     }
+    newton(z.clone(), &mut |_, _| {})
+}
+
+/// The scaled Newton iteration from `z` (square, finite), calling `step(inverse, c)` with each
+/// step's `z^-1` and scaling `c` (the last step unscaled): the Lyapunov iteration carries its
+/// second block along with it.
+fn newton(
+    mut z: DMatrix<f64>,
+    step: &mut dyn FnMut(&DMatrix<f64>, f64),
+) -> Result<(DMatrix<f64>, usize), SolveError> {
     let n = z.nrows();
-    let mut z = z.clone();
     let mut scaling = true;
-    for step in 1..=MAX_ITERATIONS {
-        let (inverse, log_det) = inverse_and_log_det(&z).ok_or(SolveError::Singular(step))?;
+    for k in 1..=MAX_ITERATIONS {
+        let (inverse, log_det) = inverse_and_log_det(&z).ok_or(SolveError::Singular(k))?;
         // Determinantal scaling while far from convergence; plain Newton near it, where the
         // scaling would only perturb the quadratic convergence.
         let c = if scaling {
@@ -71,6 +80,7 @@ pub fn sign(z: &DMatrix<f64>) -> Result<(DMatrix<f64>, usize), SolveError> {
         } else {
             1.0
         };
+        step(&inverse, c);
         let next = (&z * c + inverse / c) * 0.5;
         let change = (&next - &z).norm();
         let size = next.norm();
@@ -83,8 +93,9 @@ pub fn sign(z: &DMatrix<f64>) -> Result<(DMatrix<f64>, usize), SolveError> {
         }
         // Quadratic convergence: a change of sqrt(eps) means the next step is at eps.
         if change <= 1e-9 * size {
-            let (inverse, _) = inverse_and_log_det(&z).ok_or(SolveError::Singular(step + 1))?;
-            return Ok(((&z + inverse) * 0.5, step + 1));
+            let (inverse, _) = inverse_and_log_det(&z).ok_or(SolveError::Singular(k + 1))?;
+            step(&inverse, 1.0);
+            return Ok(((&z + inverse) * 0.5, k + 1));
         }
     }
     Err(SolveError::NoConvergence)
@@ -169,39 +180,16 @@ pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveErr
     if !(a.iter().all(|x| x.is_finite()) && q.iter().all(|x| x.is_finite())) {
         return Err(SolveError::NonFinite);
     }
-    let mut ak = a.clone();
+    // The block iteration on [[A, Q], [0, -A']]: the (1, 2) block steps as
+    // Q <- (c Q + A^-1 Q A^-T / c) / 2 beside A's own step.
     let mut qk = q.clone();
-    let mut scaling = true;
-    for step in 1..=MAX_ITERATIONS {
-        let (inverse, log_det) = inverse_and_log_det(&ak).ok_or(SolveError::Singular(step))?;
-        let c = if scaling {
-            libm::exp(-log_det / n as f64)
-        } else {
-            1.0
-        };
-        let next_a = (&ak * c + &inverse / c) * 0.5;
-        let next_q = (&qk * c + &inverse * &qk * inverse.transpose() / c) * 0.5;
-        let change = (&next_a - &ak).norm();
-        let size = next_a.norm();
-        ak = next_a;
-        qk = next_q;
-        if !(change.is_finite() && size.is_finite()) {
-            return Err(SolveError::NonFinite);
-        }
-        if change <= 1e-2 * size {
-            scaling = false;
-        }
-        if change <= 1e-9 * size {
-            let (inverse, _) = inverse_and_log_det(&ak).ok_or(SolveError::Singular(step + 1))?;
-            let sign = (&ak + &inverse) * 0.5;
-            if (sign + DMatrix::identity(n, n)).norm() > 1e-6 * libm::sqrt(n as f64) {
-                return Err(SolveError::NotStable);
-            }
-            let q_last = (&qk + &inverse * &qk * inverse.transpose()) * 0.5;
-            return Ok(symmetric(&(q_last * 0.5)));
-        }
+    let (sign, _) = newton(a.clone(), &mut |inverse, c| {
+        qk = (&qk * c + inverse * &qk * inverse.transpose() / c) * 0.5;
+    })?;
+    if (sign + DMatrix::identity(n, n)).norm() > 1e-6 * libm::sqrt(n as f64) {
+        return Err(SolveError::NotStable);
     }
-    Err(SolveError::NoConvergence)
+    Ok(symmetric(&(qk * 0.5)))
 }
 
 /// `(x + x') / 2`.
