@@ -18,9 +18,14 @@ pub fn lines(c: &Comparison) -> Vec<String> {
             d.synthesis.controller.order()
         ),
         format!(
-            "  {} syntheses, {} within the nominal screen; taken: travel weight {:.3}, noise {:.2} micro-m and {:.2} micro-g, uncertainty channels {}",
+            "  {} syntheses, {} within the screen's limits; taken ({}): travel weight {:.3}, noise {:.2} micro-m and {:.2} micro-g, uncertainty channels {}",
             d.candidates,
             d.feasible,
+            if d.feasible > 0 {
+                "the best nominal margin among them"
+            } else {
+                "none within the limits, the nearest to them"
+            },
             w.travel,
             w.position_noise * 1e6,
             w.accel_noise / glimit::analysis::robust::design::reference::MICRO_G,
@@ -35,6 +40,9 @@ pub fn lines(c: &Comparison) -> Vec<String> {
         format!("  {name:<34}{:<26}{}", f(&c.fixed), f(&c.reference))
     };
     out.push(row("order (states)", &|r| r.order.to_string()));
+    out.push(row("admissible (robust, constraints)", &|r| {
+        String::from(if r.admissible() { "yes" } else { "no" })
+    }));
     out.push(row("verdict", &|r| verdict_word(&r.verdict).into()));
     out.push(row("smallest margin, every plant", &|r| dbs(r.margin_db)));
     out.push(row("nominal margin", &|r| dbs(r.nominal_margin_db)));
@@ -79,7 +87,15 @@ fn bound_cell(r: &Row, constraint: Constraint) -> String {
     let Some(b) = r.bound(constraint) else {
         return String::from("not checked");
     };
-    let flag = if b.violated() { " VIOLATED" } else { "" };
+    let flag = if b.violated() {
+        // A value that rounds to its limit still says by how much it breaks it.
+        format!(
+            " VIOLATED by {:.1} %",
+            100.0 * (b.value / b.limit - 1.0).abs()
+        )
+    } else {
+        String::new()
+    };
     match constraint {
         Constraint::Travel => format!(
             "{} (limit {}){flag}",
@@ -87,7 +103,7 @@ fn bound_cell(r: &Row, constraint: Constraint) -> String {
             length_text(b.limit)
         ),
         Constraint::DelayMargin if b.at_search_end() => format!(
-            "{:.2} ms or more (at least {:.2})",
+            "{:.2} ms or more, searched no further (at least {:.2})",
             b.value * 1e3,
             b.limit * 1e3
         ),
@@ -109,11 +125,15 @@ fn limit_text(l: &Limit) -> String {
         Limit::Structure { by_db } => format!(
             "the structure limits the margin: the model-based reference, under the same constraints, reaches {by_db:.2} dB more"
         ),
-        Limit::Physics { by_db } => format!(
-            "the structure is not the limit: under the same constraints the model-based reference reaches no more (the fixed structure's margin is {by_db:.2} dB above it; within {STRUCTURE_TOLERANCE_DB} dB counts as equal), so the declared constraints and the plant hold the margin where it is"
+        Limit::ReferenceNoBetter { by_db } => format!(
+            "the model-based reference does no better under the same constraints (the fixed structure's margin is {by_db:.2} dB above it; within {STRUCTURE_TOLERANCE_DB} dB counts as equal): no sign that the four-gain structure is what limits the margin (the reference minimises the goal's weighted mean square, so it bounds nothing)"
         ),
-        Limit::Inconclusive => String::from(
-            "inconclusive: the model-based reference misses robust stability or a constraint, so it says nothing about the structure",
+        Limit::Inconclusive { violated: None } => String::from(
+            "inconclusive: the model-based reference is not robustly stable over the set, so it says nothing about the structure",
+        ),
+        Limit::Inconclusive { violated: Some(c) } => format!(
+            "inconclusive: the model-based reference misses the {} constraint, so it says nothing about the structure",
+            c.name()
         ),
     }
 }

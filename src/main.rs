@@ -144,8 +144,9 @@ struct ReportArgs {
     set: Vec<(String, f64)>,
     #[command(flatten)]
     sampling: Sampling,
-    /// (`report` only) Also the model-based reference beside the report's controller, in the
-    /// summary (`glimit design SPEC --reference` says what it is; about a minute more).
+    /// Also the model-based reference beside the report's controller, in the summary
+    /// (`report` only: `simulate` and `freq` refuse it; `glimit design SPEC --reference`
+    /// runs it with the design alone).
     #[arg(long)]
     reference: bool,
 }

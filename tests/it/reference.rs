@@ -286,10 +286,10 @@ fn the_comparison_names_what_limits_the_margin_on_each_side() {
             Limit::Structure { by_db } => {
                 assert!(by > STRUCTURE_TOLERANCE_DB && (by_db - by).abs() < 1e-12)
             }
-            Limit::Physics { by_db } => {
+            Limit::ReferenceNoBetter { by_db } => {
                 assert!(by <= STRUCTURE_TOLERANCE_DB && (by_db + by).abs() < 1e-12)
             }
-            Limit::Inconclusive => panic!("both admissible: {found:?}"),
+            Limit::Inconclusive { .. } => panic!("both admissible: {found:?}"),
         }
     }
     let mut better = c.reference.clone();
@@ -312,19 +312,35 @@ fn the_comparison_names_what_limits_the_margin_on_each_side() {
         matches!(limit(&c.fixed, &better), Limit::Structure { by_db } if (by_db - 1.0).abs() < 1e-9)
     );
     assert!(
-        matches!(limit(&c.fixed, &worse), Limit::Physics { by_db } if (by_db - 1.0).abs() < 1e-9)
+        matches!(limit(&c.fixed, &worse), Limit::ReferenceNoBetter { by_db } if (by_db - 1.0).abs() < 1e-9)
     );
     // Within the tolerance of each other: equal, so the structure is not the limit.
     let mut equal = c.reference.clone();
     equal.margin_db = c.fixed.margin_db + 0.5 * STRUCTURE_TOLERANCE_DB;
-    assert!(matches!(limit(&c.fixed, &equal), Limit::Physics { .. }));
+    assert!(matches!(
+        limit(&c.fixed, &equal),
+        Limit::ReferenceNoBetter { .. }
+    ));
     assert_eq!(
         limit(&fixed_violated, &worse),
         Limit::Structure {
             by_db: f64::INFINITY
         }
     );
-    assert_eq!(limit(&c.fixed, &violated), Limit::Inconclusive);
+    assert_eq!(
+        limit(&c.fixed, &violated),
+        Limit::Inconclusive {
+            violated: Some(Constraint::Travel)
+        }
+    );
+    // A reference that is not robustly stable: inconclusive without a constraint named.
+    let mut unstable = c.reference.clone();
+    unstable.assessment.monte_carlo.stable = 0;
+    assert!(!unstable.assessment.robustly_stable());
+    assert_eq!(
+        limit(&c.fixed, &unstable),
+        Limit::Inconclusive { violated: None }
+    );
 }
 
 #[test]

@@ -84,15 +84,19 @@ pub enum Limit {
         by_db: f64,
     },
     /// Both are admissible and the reference does no better (the fixed structure's margin
-    /// less the reference's, `by_db`, is above `-STRUCTURE_TOLERANCE_DB`): the physics
-    /// under the declared constraints, not the structure, holds the margin where it is.
-    Physics {
+    /// less the reference's, `by_db`, is above `-STRUCTURE_TOLERANCE_DB`): no sign that the
+    /// structure is what limits the margin. Not a proof that no controller does better: the
+    /// reference minimises the goal's weighted mean square, not its peak.
+    ReferenceNoBetter {
         /// The fixed structure's margin less the reference's (dB).
         by_db: f64,
     },
-    /// The reference is not admissible (not robustly stable, or it misses a constraint):
-    /// it says nothing about the structure.
-    Inconclusive,
+    /// The reference is not admissible: it says nothing about the structure.
+    Inconclusive {
+        /// The first constraint the reference misses; `None` when it is not robustly
+        /// stable (and its constraints were not all checked).
+        violated: Option<Constraint>,
+    },
 }
 
 /// The two controllers, side by side.
@@ -116,7 +120,18 @@ impl Comparison {
 /// [`Comparison::limit`] of two rows.
 pub fn limit(fixed: &Row, reference: &Row) -> Limit {
     if !reference.admissible() {
-        return Limit::Inconclusive;
+        let violated = reference
+            .assessment
+            .robustly_stable()
+            .then(|| {
+                reference
+                    .constraints
+                    .iter()
+                    .find(|b| b.violated())
+                    .map(|b| b.constraint)
+            })
+            .flatten();
+        return Limit::Inconclusive { violated };
     }
     if !fixed.admissible() {
         return Limit::Structure {
@@ -127,7 +142,7 @@ pub fn limit(fixed: &Row, reference: &Row) -> Limit {
     if by > STRUCTURE_TOLERANCE_DB {
         Limit::Structure { by_db: by }
     } else {
-        Limit::Physics { by_db: -by }
+        Limit::ReferenceNoBetter { by_db: -by }
     }
 }
 

@@ -22,18 +22,17 @@
 //! - **sensor noise and force noise**: `y = [dP; A] + diag(nu) n` with `nu` the position and
 //!   accelerometer noise levels, and a force disturbance `s_f m beta w_f` at each actuator
 //!   ahead of its lag (the input disturbance that keeps the design from cancelling the
-//!   plant's dynamics at its input, and the filter well posed).
-//!
+//!   plant's dynamics at its input, and the filter well posed);
 //! - **the set's uncertainty channels** ([`Channels`]: the LFT's `q -> p` of every
 //!   parameter), weighted by [`Weights::robustness`] and rolled off below the goal's corner,
 //!   so that the design does not cancel the modelled umbilical stiffness exactly.
 //!
 //! **The design** ([`reference()`]): for each of the [`NOISE_SCALES`], the H2-optimal
 //! controller of that plant ([`h2syn`]) at the smallest travel weight in
-//! [`TRAVEL_WEIGHTS`] whose nominal travel is within the limit (bisected [`BISECTIONS`]
-//! times), each candidate screened for stability and travel on the nominal plant and on each parameter alone at either
-//! bound, for the delay margin on the nominal plant. The best
-//! nominal margin within the screen's limits is taken (or the candidate nearest to them).
+//! [`TRAVEL_WEIGHTS`] whose travel is within the limit (bisected [`BISECTIONS`] times), each
+//! candidate screened for stability and travel on the nominal plant and on each parameter
+//! alone at either bound, and for the delay margin on the nominal plant. The best nominal
+//! margin within the screen's limits is taken (or the candidate nearest to them).
 //! Each candidate is screened as the controller it gives: reduced by balanced truncation
 //! ([`Balanced`]) to the smallest order stable on the screened plants within
 //! [`REDUCTION_LOSS_DB`] of the full order's nominal margin. The reference is returned for
@@ -61,8 +60,8 @@ use crate::config::Config;
 use crate::matrices::Matrices;
 use crate::reference::Reference as Evaluator;
 
-/// 1 micro-g (m/s^2): the scale of the base acceleration and of the travel budget.
-pub const MICRO_G: f64 = 9.806_65e-6;
+/// 1 micro-g (m/s^2): the scale of the base acceleration, as of the travel budget.
+pub use crate::analysis::robust::travel::MICRO_G;
 
 /// The weights of the generalized plant (module docs), each dimensionless unless given.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -145,10 +144,11 @@ pub struct ReferenceDesign {
     pub order: usize,
     /// The nominal margin to the goal (dB, worst site, 0.01-10 Hz).
     pub nominal_margin_db: f64,
-    /// The candidates synthesized (the grid's weight sets that gave an H2 controller).
+    /// The candidates synthesized (the weight sets of the search that gave an H2
+    /// controller).
     pub candidates: usize,
-    /// Of [`ReferenceDesign::candidates`], those stable with the travel and the delay
-    /// margin within their limits on the nominal plant.
+    /// Of [`ReferenceDesign::candidates`], those within the screen's limits (stable and
+    /// within the travel limit on the screened plants, the delay margin on the nominal one).
     pub feasible: usize,
     /// Whether the travel weight taken is an end of [`TRAVEL_WEIGHTS`] (the search box, not
     /// the screen, stopped it).
