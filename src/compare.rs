@@ -31,36 +31,40 @@ pub fn lines(c: &Comparison) -> Vec<String> {
             w.accel_noise / glimit::analysis::robust::design::reference::MICRO_G,
             w.robustness
         ),
-        format!(
-            "  {:<34}{:<26}{}",
-            "", "fixed structure", "model-based reference"
-        ),
     ];
-    let row = |name: &str, f: &dyn Fn(&Row) -> String| {
-        format!("  {name:<34}{:<26}{}", f(&c.fixed), f(&c.reference))
+    // The table: (name, fixed structure's cell, reference's cell), the first column as wide
+    // as its longest cell and two spaces.
+    let mut cells: Vec<(&str, String, String)> =
+        vec![("", "fixed structure".into(), "model-based reference".into())];
+    let mut row = |name: &'static str, f: &dyn Fn(&Row) -> String| {
+        cells.push((name, f(&c.fixed), f(&c.reference)));
     };
-    out.push(row("order (states)", &|r| r.order.to_string()));
-    out.push(row("admissible (robust, constraints)", &|r| {
+    row("order (states)", &|r| r.order.to_string());
+    row("admissible (robust, constraints)", &|r| {
         String::from(if r.admissible() { "yes" } else { "no" })
-    }));
-    out.push(row("verdict", &|r| verdict_word(&r.verdict).into()));
-    out.push(row("smallest margin, every plant", &|r| dbs(r.margin_db)));
-    out.push(row("nominal margin", &|r| dbs(r.nominal_margin_db)));
-    out.push(row("mu's peak upper bound", &|r| {
+    });
+    row("verdict", &|r| verdict_word(&r.verdict).into());
+    row("smallest margin, every plant", &|r| dbs(r.margin_db));
+    row("nominal margin", &|r| dbs(r.nominal_margin_db));
+    row("mu's peak upper bound", &|r| {
         r.assessment
             .mu
             .as_ref()
             .map_or(String::from("none (unstable)"), |m| {
                 format!("{:.3}", m.peak_upper)
             })
-    }));
+    });
     for (name, constraint) in [
         ("travel, worst plant", Constraint::Travel),
         ("delay margin, every actuator", Constraint::DelayMargin),
         ("sampled loop, largest modulus", Constraint::Sampled),
         ("unmodelled dynamics bound", Constraint::Unmodelled),
     ] {
-        out.push(row(name, &|r| bound_cell(r, constraint)));
+        row(name, &|r| bound_cell(r, constraint));
+    }
+    let width = cells.iter().map(|(_, f, _)| f.len()).max().unwrap_or(0) + 2;
+    for (name, fixed, reference) in cells {
+        out.push(format!("  {name:<34}{fixed:<width$}{reference}"));
     }
     out.push(format!("finding: {}", limit_text(&c.limit())));
     out
@@ -103,7 +107,7 @@ fn bound_cell(r: &Row, constraint: Constraint) -> String {
             length_text(b.limit)
         ),
         Constraint::DelayMargin if b.at_search_end() => format!(
-            "{:.2} ms or more, searched no further (at least {:.2})",
+            "{:.2} ms or more (search end; at least {:.2})",
             b.value * 1e3,
             b.limit * 1e3
         ),
