@@ -397,7 +397,7 @@ pub fn generalized_plant_json(
     let closed = p.close(k);
     let poles: Vec<[f64; 2]> = design
         .synthesis
-        .poles
+        .poles(p)
         .iter()
         .map(|l| [l.re, l.im])
         .collect();

@@ -51,10 +51,6 @@ pub struct Generalized {
 /// The H2-optimal controller and what it was built from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct H2Design {
-    /// The closed loop's poles by the separation principle: the eigenvalues of `A + B2 F`
-    /// and of `A + L C2` (each of the plant's order, far better conditioned than the
-    /// closed loop of twice the order whose eigenvalues they are).
-    pub poles: Vec<Complex<f64>>,
     /// The controller `y -> u`, strictly proper, of the plant's order.
     pub controller: Lti,
     /// The control Riccati solution.
@@ -90,6 +86,23 @@ pub enum H2Error {
     /// The filter Riccati equation has no stabilizing solution.
     #[error("filter Riccati equation: {0}")]
     Filter(SolveError),
+}
+
+impl H2Design {
+    /// The closed loop's poles on the plant `p` it was designed for, by the separation
+    /// principle: the eigenvalues of `A + B2 F` and of `A + L C2` (each of the plant's order,
+    /// far better conditioned than the closed loop of twice the order whose eigenvalues they
+    /// are). Computed on demand: the reference's search synthesizes many and exports one.
+    pub fn poles(&self, p: &Generalized) -> Vec<Complex<f64>> {
+        let mut poles = Vec::new();
+        for m in [&p.a + &p.b2 * &self.f, &p.a + &self.l * &p.c2] {
+            if let Ok(e) = crate::analysis::eigen::eigenvalues(&crate::analysis::eigen::balance(&m))
+            {
+                poles.extend(e);
+            }
+        }
+        poles
+    }
 }
 
 impl Generalized {
@@ -177,14 +190,7 @@ pub fn h2syn(p: &Generalized) -> Result<H2Design, H2Error> {
     };
     let f = &l1_inv_t * &normalized.f * &d_inv;
     let l = &d * &normalized.l * &l2_inv;
-    let mut poles = Vec::new();
-    for m in [&p.a + &p.b2 * &f, &p.a + &l * &p.c2] {
-        if let Ok(e) = crate::analysis::eigen::eigenvalues(&crate::analysis::eigen::balance(&m)) {
-            poles.extend(e);
-        }
-    }
     Ok(H2Design {
-        poles,
         controller,
         x: &d_inv * &normalized.x * &d_inv,
         y: &d * &normalized.y * &d,
@@ -270,7 +276,6 @@ fn normalized_h2syn(p: &Generalized) -> Result<H2Design, H2Error> {
     };
     let squared = (p.b1.transpose() * &x * &p.b1).trace() + (&f * &y * f.transpose()).trace();
     Ok(H2Design {
-        poles: Vec::new(),
         controller,
         norm: libm::sqrt(squared.max(0.0)),
         x,
@@ -402,7 +407,7 @@ mod tests {
             assert!((&k.b + &design.l).norm() <= 1e-12 * k.b.norm());
             assert!((&k.c - &design.f).norm() <= 1e-12 * k.c.norm());
             // The poles by separation are the closed loop's.
-            let mut ours: Vec<_> = design.poles.clone();
+            let mut ours: Vec<_> = design.poles(&p);
             let theirs = crate::analysis::eigen::eigenvalues(&cl.a).unwrap();
             assert_eq!(ours.len(), theirs.len());
             for z in &theirs {
