@@ -52,6 +52,26 @@ pub fn log_grid(lo: f64, hi: f64, n_per_decade: usize) -> Vec<f64> {
         .collect()
 }
 
+/// `C (jw I - A)^-1 B + D` of any state space by a dense solve, or `None` at a pole; `D`
+/// alone at `hz = inf`. (The sweeps' many frequencies of one system use [`Hessenberg`].)
+pub fn dense_response(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    d: &DMatrix<f64>,
+    hz: f64,
+) -> Option<DMatrix<Complex<f64>>> {
+    let complex = |m: &DMatrix<f64>| m.map(|x| Complex::new(x, 0.0));
+    if hz == f64::INFINITY {
+        return Some(complex(d));
+    }
+    let n = a.nrows();
+    let jw = Complex::new(0.0, core::f64::consts::TAU * hz);
+    let m = DMatrix::<Complex<f64>>::identity(n, n) * jw - complex(a);
+    let x = m.lu().solve(&complex(b))?;
+    Some(complex(c) * x + complex(d))
+}
+
 /// `C (j w I - A)^-1 B + D` for the inertial-acceleration outputs (6 x 6).
 pub fn response(cl: &ClosedLoop, hz: f64) -> Option<DMatrix<Complex<f64>>> {
     let n = cl.a.nrows();

@@ -33,7 +33,7 @@ use alloc::vec::Vec;
 use nalgebra::{Complex, DMatrix};
 
 use crate::analysis::control::Controller;
-use crate::analysis::freq::log_grid;
+use crate::analysis::freq::{dense_response, log_grid};
 use crate::matrices::Matrices;
 
 /// The relative width in frequency to which every crossover and disk-margin peak is refined.
@@ -133,32 +133,10 @@ impl ChannelMargins {
     }
 }
 
-fn complex(m: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
-    m.map(|x| Complex::new(x, 0.0))
-}
-
-/// `C (jw I - A)^-1 B + D` by a dense solve, or `None` at a pole; `D` alone at `hz = inf`.
-fn response(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    c: &DMatrix<f64>,
-    d: &DMatrix<f64>,
-    hz: f64,
-) -> Option<DMatrix<Complex<f64>>> {
-    if hz == f64::INFINITY {
-        return Some(complex(d));
-    }
-    let n = a.nrows();
-    let jw = Complex::new(0.0, core::f64::consts::TAU * hz);
-    let m = DMatrix::<Complex<f64>>::identity(n, n) * jw - complex(a);
-    let x = m.lu().solve(&complex(b))?;
-    Some(complex(c) * x + complex(d))
-}
-
 /// `L_in = K G` at `hz`.
 fn input_loop(m: &Matrices, k: &Controller, hz: f64) -> Option<DMatrix<Complex<f64>>> {
-    let g = response(&m.a, &m.b2, &m.c_sensor, &m.d2_sensor, hz)?;
-    let kk = response(&k.ac, &k.bc, &k.cc, &k.dc, hz)?;
+    let g = dense_response(&m.a, &m.b2, &m.c_sensor, &m.d2_sensor, hz)?;
+    let kk = dense_response(&k.ac, &k.bc, &k.cc, &k.dc, hz)?;
     Some(kk * g)
 }
 

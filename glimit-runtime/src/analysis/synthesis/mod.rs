@@ -34,17 +34,10 @@ impl Lti {
         self.a.nrows()
     }
 
-    /// The frequency response `C (j 2 pi hz I - A)^-1 B + D`; `None` at a pole.
+    /// The frequency response `C (j 2 pi hz I - A)^-1 B + D`; `None` at a pole
+    /// ([`crate::analysis::freq::dense_response`]).
     pub fn response(&self, hz: f64) -> Option<DMatrix<Complex<f64>>> {
-        let n = self.order();
-        let s = Complex::new(0.0, core::f64::consts::TAU * hz);
-        let m = DMatrix::from_fn(n, n, |i, j| {
-            let diagonal = if i == j { s } else { Complex::new(0.0, 0.0) };
-            diagonal - Complex::new(self.a[(i, j)], 0.0)
-        });
-        let b = self.b.map(|x| Complex::new(x, 0.0));
-        let x = m.lu().solve(&b)?;
-        Some(self.c.map(|v| Complex::new(v, 0.0)) * x + self.d.map(|v| Complex::new(v, 0.0)))
+        crate::analysis::freq::dense_response(&self.a, &self.b, &self.c, &self.d, hz)
     }
 
     /// The H2 norm `sqrt(trace(C P C'))` with `A P + P A' + B B' = 0`, for a stable system
