@@ -14,7 +14,7 @@ pub fn lines(c: &Comparison) -> Vec<String> {
     let mut out = vec![
         format!(
             "model-based reference: weighted H2 of the whole plant (goal shape, travel, effort, unmodelled dynamics, delay and actuator lag, the set's uncertainty channels), order {} reduced from {} by balanced truncation",
-            d.order,
+            d.order(),
             d.synthesis.controller.order()
         ),
         format!(

@@ -188,8 +188,15 @@ fn the_reference_is_a_stabilizing_reduced_h2_design_within_its_screen() {
         "{direct} vs {}",
         r.synthesis.norm
     );
-    assert!(r.order < full.order(), "{} of {}", r.order, full.order());
-    assert_eq!(r.controller.ac.nrows(), r.order);
+    assert!(
+        r.order() < full.order(),
+        "{} of {}",
+        r.order(),
+        full.order()
+    );
+    assert_eq!(r.controller.ac.nrows(), r.order());
+    // Within the screen's limits inside the travel weights' range, not at its end.
+    assert!(r.feasible > 0 && !r.weight_at_bound(), "{r:?}");
     // Nominally stable, within the travel limit and the delay margin.
     let cl = ClosedLoop::new(&m, &r.controller);
     assert!(Stability::of(&eigenvalues(&cl.a).unwrap()).is_stable());
@@ -244,6 +251,25 @@ fn the_reference_is_a_stabilizing_reduced_h2_design_within_its_screen() {
 }
 
 #[test]
+fn a_travel_limit_no_weight_meets_ends_the_search_at_its_bound_and_says_so() {
+    // 0.1 mm: no travel weight in the range keeps the reference within it.
+    let (spec, config) = reference_spec();
+    let mut ranges = spec.ranges();
+    ranges.travel_limit = 1e-4;
+    let constraints = Constraints {
+        travel_limit: 1e-4,
+        ..spec.constraints(&ranges)
+    };
+    let r = reference(&config, &ranges, &constraints).unwrap();
+    assert_eq!(r.feasible, 0);
+    assert!(r.weight_at_bound(), "{:?}", r.weights);
+    // It still gives a controller, stable on the nominal plant, for the analysis to judge.
+    let m = Matrices::from_reference(&Reference::new(config).unwrap());
+    let cl = ClosedLoop::new(&m, &r.controller);
+    assert!(Stability::of(&eigenvalues(&cl.a).unwrap()).is_stable());
+}
+
+#[test]
 fn the_comparison_names_what_limits_the_margin_on_each_side() {
     // The one-point set (no uncertainty): every analysis is cheap, the finding as real.
     let text = std::fs::read_to_string(
@@ -259,7 +285,7 @@ fn the_comparison_names_what_limits_the_margin_on_each_side() {
     let fixed = design_row(&config, &ranges, &design, 20, 1).unwrap();
     let c = compare(&config, &ranges, &constraints, fixed, 20, 1).unwrap();
     assert_eq!(c.fixed.order, 12);
-    assert_eq!(c.reference.order, c.design.order);
+    assert_eq!(c.reference.order, c.design.order());
     // Each row's margins are its assessment's.
     for row in [&c.fixed, &c.reference] {
         let env = row.assessment.envelope();

@@ -182,7 +182,7 @@ pub fn compare(
         constraints_of_controller(config, ranges, constraints, &model.controller, None)?;
     Ok(Comparison {
         fixed,
-        reference: Row::new(model.order, model_assessment, model_constraints),
+        reference: Row::new(model.order(), model_assessment, model_constraints),
         design: model,
     })
 }

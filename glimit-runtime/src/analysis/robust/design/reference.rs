@@ -140,8 +140,6 @@ pub struct ReferenceDesign {
     pub synthesis: H2Design,
     /// The reduced controller, as the analysis takes it.
     pub controller: Controller,
-    /// The reduced order.
-    pub order: usize,
     /// The nominal margin to the goal (dB, worst site, 0.01-10 Hz).
     pub nominal_margin_db: f64,
     /// The candidates synthesized (the weight sets of the search that gave an H2
@@ -150,9 +148,21 @@ pub struct ReferenceDesign {
     /// Of [`ReferenceDesign::candidates`], those within the screen's limits (stable and
     /// within the travel limit on the screened plants, the delay margin on the nominal one).
     pub feasible: usize,
+}
+
+impl ReferenceDesign {
+    /// The reduced order.
+    pub fn order(&self) -> usize {
+        self.controller.ac.nrows()
+    }
+
     /// Whether the travel weight taken is an end of [`TRAVEL_WEIGHTS`] (the search box, not
     /// the screen, stopped it).
-    pub weight_at_bound: bool,
+    pub fn weight_at_bound(&self) -> bool {
+        TRAVEL_WEIGHTS
+            .iter()
+            .any(|b| (self.weights.travel / b - 1.0).abs() < 1e-9)
+    }
 }
 
 /// Why no reference could be made.
@@ -447,13 +457,11 @@ pub fn reference(
             (tried, error)
         })
         .collect();
-    let mut last_error = H2Error::Dimensions;
+    let mut last_error = None;
     let mut candidates = Vec::new();
     for (tried, error) in results {
         candidates.extend(tried);
-        if let Some(e) = error {
-            last_error = e;
-        }
+        last_error = error.or(last_error);
     }
     let count = candidates.len();
     let feasible = candidates.iter().filter(|c| c.violation == 0.0).count();
@@ -466,22 +474,20 @@ pub fn reference(
                 .then(b.violation.total_cmp(&a.violation))
                 .then(a.margin_db.total_cmp(&b.margin_db))
         })
-        .ok_or(ReferenceError::Synthesis(last_error))?;
-    let reduced = best.reduced;
-    let controller = as_controller(&reduced);
-    let cl = ClosedLoop::new(&nominal, &controller);
+        .ok_or(ReferenceError::Synthesis(
+            // Every noise scale runs at least one synthesis, so without a candidate there
+            // is an error.
+            last_error.unwrap_or(H2Error::Dimensions),
+        ))?;
+    // The screen's margin is the reduced controller's nominal margin: not computed again.
     Ok(ReferenceDesign {
         weights: best.weights,
-        order: reduced.order(),
-        nominal_margin_db: nominal_margin(&cl, config),
-        controller,
+        nominal_margin_db: best.margin_db,
+        controller: as_controller(&best.reduced),
         plant: best.plant,
         synthesis: best.synthesis,
         candidates: count,
         feasible,
-        weight_at_bound: TRAVEL_WEIGHTS
-            .iter()
-            .any(|b| (best.weights.travel / b - 1.0).abs() < 1e-9),
     })
 }
 
