@@ -235,6 +235,16 @@ impl Bound {
             && self.value >= DELAY_SEARCH * self.limit * (1.0 - 1e-9)
     }
 
+    /// By how much the value breaks the limit, relative to it (0.02: 2 % beyond it); 0
+    /// when it does not.
+    pub fn excess(&self) -> f64 {
+        if self.violated() && self.limit != 0.0 {
+            (self.value / self.limit - 1.0).abs()
+        } else {
+            0.0
+        }
+    }
+
     /// Whether the value breaks the limit.
     pub fn violated(&self) -> bool {
         match self.constraint {
@@ -914,4 +924,32 @@ fn full_check(
         limit: MU_LIMIT,
     });
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bound_says_when_it_is_the_search_end_and_by_how_much_it_breaks_its_limit() {
+        let delay = |value| Bound {
+            constraint: Constraint::DelayMargin,
+            value,
+            limit: 5e-3,
+        };
+        assert!(delay(DELAY_SEARCH * 5e-3).at_search_end());
+        assert!(!delay(0.99 * DELAY_SEARCH * 5e-3).at_search_end());
+        // Only the delay margin is searched to an end.
+        let travel = |value| Bound {
+            constraint: Constraint::Travel,
+            value,
+            limit: 1e-2,
+        };
+        assert!(!travel(DELAY_SEARCH * 1e-2).at_search_end());
+        // 1.004e-2 against 1e-2 rounds to its limit in mm, and breaks it by 0.4 %.
+        assert!((travel(1.004e-2).excess() - 4e-3).abs() < 1e-12);
+        assert_eq!(travel(0.9e-2).excess(), 0.0);
+        assert!((delay(4e-3).excess() - 0.2).abs() < 1e-12);
+        assert_eq!(delay(6e-3).excess(), 0.0);
+    }
 }
