@@ -57,8 +57,22 @@ pub fn balance(a: &DMatrix<f64>) -> DMatrix<f64> {
 /// The diagonal `d` of [`balance`]'s `D` (powers of two; all ones when balancing would not
 /// stay finite).
 pub fn balancing(a: &DMatrix<f64>) -> nalgebra::DVector<f64> {
+    balancing_with(a, &[], &[])
+}
+
+/// [`balancing`] of a system: the rows of the `inputs` (`B` matrices, `D^-1 B`) count in each
+/// state's row norm and the columns of the `outputs` (`C` matrices, `C D`) in its column
+/// norm, as SLICOT's TB01ID balances `[[A, B], [C, 0]]` with the inputs' and outputs' own
+/// scaling left alone. Without them, [`balancing`] exactly.
+pub fn balancing_with(
+    a: &DMatrix<f64>,
+    inputs: &[&DMatrix<f64>],
+    outputs: &[&DMatrix<f64>],
+) -> nalgebra::DVector<f64> {
     let n = a.nrows();
     let mut b = a.clone();
+    let mut rows: alloc::vec::Vec<DMatrix<f64>> = inputs.iter().map(|m| (*m).clone()).collect();
+    let mut cols: alloc::vec::Vec<DMatrix<f64>> = outputs.iter().map(|m| (*m).clone()).collect();
     let mut d = nalgebra::DVector::from_element(n, 1.0);
     for _ in 0..100 {
         let mut converged = true;
@@ -69,6 +83,12 @@ pub fn balancing(a: &DMatrix<f64>) -> nalgebra::DVector<f64> {
                     c += b[(j, i)].abs();
                     r += b[(i, j)].abs();
                 }
+            }
+            for m in &rows {
+                r += m.row(i).iter().map(|x| x.abs()).sum::<f64>();
+            }
+            for m in &cols {
+                c += m.column(i).iter().map(|x| x.abs()).sum::<f64>();
             }
             if c == 0.0 || r == 0.0 {
                 continue;
@@ -92,6 +112,12 @@ pub fn balancing(a: &DMatrix<f64>) -> nalgebra::DVector<f64> {
                 for j in 0..n {
                     b[(i, j)] /= f;
                     b[(j, i)] *= f;
+                }
+                for m in &mut rows {
+                    m.row_mut(i).scale_mut(1.0 / f);
+                }
+                for m in &mut cols {
+                    m.column_mut(i).scale_mut(f);
                 }
             }
         }

@@ -228,7 +228,8 @@ pub fn scaled(p: &Generalized) -> Result<Scaled, H2Error> {
         .ok_or(H2Error::FreeControl)?
         .transpose();
     let l2_inv = l2.try_inverse().ok_or(H2Error::ExactMeasurement)?;
-    let scale = state_scaling(p);
+    // The states balanced with the inputs and outputs counted (TB01ID's scaling).
+    let scale = crate::analysis::eigen::balancing_with(&p.a, &[&p.b1, &p.b2], &[&p.c1, &p.c2]);
     let (d, d_inv) = (
         DMatrix::from_diagonal(&scale),
         DMatrix::from_diagonal(&scale.map(|x| 1.0 / x)),
@@ -283,65 +284,6 @@ fn normalized_h2syn(p: &Generalized) -> Result<H2Design, H2Error> {
         f,
         l,
     })
-}
-
-/// Powers of two `d` such that `diag(d)^-1 A diag(d)`, `diag(d)^-1 B` and `C diag(d)` have
-/// rows and columns of comparable norm (Parlett-Reinsch on the system matrix, the inputs'
-/// and outputs' own scaling left alone).
-fn state_scaling(p: &Generalized) -> nalgebra::DVector<f64> {
-    let n = p.a.nrows();
-    let mut d = nalgebra::DVector::from_element(n, 1.0);
-    for _ in 0..100 {
-        let mut changed = false;
-        for i in 0..n {
-            // Column i (A's off-diagonal and C) and row i (A's off-diagonal and B), scaled.
-            let mut col = 0.0;
-            let mut row = 0.0;
-            for j in 0..n {
-                if j != i {
-                    col += (p.a[(j, i)] * d[i] / d[j]).abs();
-                    row += (p.a[(i, j)] * d[j] / d[i]).abs();
-                }
-            }
-            col +=
-                p.c1.column(i)
-                    .iter()
-                    .chain(p.c2.column(i).iter())
-                    .map(|x| x.abs())
-                    .sum::<f64>()
-                    * d[i];
-            row +=
-                p.b1.row(i)
-                    .iter()
-                    .chain(p.b2.row(i).iter())
-                    .map(|x| x.abs())
-                    .sum::<f64>()
-                    / d[i];
-            if !(col > 0.0 && row > 0.0) {
-                continue;
-            }
-            let mut f = 1.0;
-            let (mut c, mut r) = (col, row);
-            while c < r / 2.0 {
-                c *= 2.0;
-                r /= 2.0;
-                f *= 2.0;
-            }
-            while c >= r * 2.0 {
-                c /= 2.0;
-                r *= 2.0;
-                f /= 2.0;
-            }
-            if (c + r) < 0.95 * (col + row) {
-                d[i] *= f;
-                changed = true;
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    d
 }
 
 /// `L` lower triangular with `L L' = m`, for a symmetric positive definite `m`; `None` when
