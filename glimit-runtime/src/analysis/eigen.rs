@@ -133,28 +133,75 @@ pub fn balancing_with(
 }
 
 /// The eigenvalues of a square real matrix (in no particular order): balanced, then the real
-/// Schur form with an iteration cap (see `THRESHOLDS` for the retries).
+/// Schur form with an iteration cap (see `THRESHOLDS` for the retries); [`RealSchur`]'s.
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, EigenError> {
-    if !a.is_square() {
-        return Err(EigenError::NotSquare(a.nrows(), a.ncols()));
-    }
-    if !a.iter().all(|x| x.is_finite()) {
-        return Err(EigenError::NonFinite);
-    }
-    // Balanced first, then as given, each at the thresholds in turn; an attempt whose
-    // eigenvalues are not all finite counts as not converged.
-    let b = balance(a);
-    for m in [&b, a] {
-        for eps in THRESHOLDS {
-            if let Some(schur) = Schur::try_new(m.clone(), eps, iteration_cap(a.nrows())) {
-                let eig = schur.complex_eigenvalues();
-                if eig.iter().all(|l| l.re.is_finite() && l.im.is_finite()) {
-                    return Ok(eig.iter().copied().collect());
+    RealSchur::new(a).map(|s| s.eigenvalues)
+}
+
+/// A real Schur decomposition of a balanced matrix, `A = D Q T Q^T D^-1`: `D` the diagonal
+/// [`balancing`] (powers of two), `Q` orthogonal, `T` upper quasi-triangular (1x1 and 2x2
+/// diagonal blocks), with the eigenvalues read from `T`'s blocks.
+#[derive(Clone, Debug)]
+pub struct RealSchur {
+    /// `D`'s diagonal (all ones when the balanced matrix did not converge and `A` was
+    /// decomposed as given).
+    pub balancing: nalgebra::DVector<f64>,
+    /// `Q`.
+    pub q: DMatrix<f64>,
+    /// `T`.
+    pub t: DMatrix<f64>,
+    /// The eigenvalues, in `T`'s order (finite).
+    pub eigenvalues: Vec<Complex<f64>>,
+    /// The QR iteration's convergence threshold that succeeded (machine precision unless
+    /// it stalled there: then `T` is only accurate to this relative level).
+    pub threshold: f64,
+}
+
+impl RealSchur {
+    /// Balanced first, then as given, each at the thresholds in turn; an attempt whose
+    /// eigenvalues are not all finite counts as not converged.
+    pub fn new(a: &DMatrix<f64>) -> Result<RealSchur, EigenError> {
+        if !a.is_square() {
+            return Err(EigenError::NotSquare(a.nrows(), a.ncols()));
+        }
+        if !a.iter().all(|x| x.is_finite()) {
+            return Err(EigenError::NonFinite);
+        }
+        let n = a.nrows();
+        let ones = nalgebra::DVector::from_element(n, 1.0);
+        let d = balancing(a);
+        let b = DMatrix::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
+        let balanced = if b.iter().all(|x| x.is_finite()) {
+            (b, d)
+        } else {
+            (a.clone(), ones.clone())
+        };
+        for (m, d) in [balanced, (a.clone(), ones)] {
+            for eps in THRESHOLDS {
+                if let Some(schur) = Schur::try_new(m.clone(), eps, iteration_cap(n)) {
+                    let eig = schur.complex_eigenvalues();
+                    if eig.iter().all(|l| l.re.is_finite() && l.im.is_finite()) {
+                        let eigenvalues = eig.iter().copied().collect();
+                        let (q, t) = schur.unpack();
+                        return Ok(RealSchur {
+                            balancing: d,
+                            q,
+                            t,
+                            eigenvalues,
+                            threshold: eps,
+                        });
+                    }
                 }
             }
         }
+        Err(EigenError::NoConvergence)
     }
-    Err(EigenError::NoConvergence)
+
+    /// Whether the decomposition is accurate to machine precision (converged at the first
+    /// threshold).
+    pub fn is_exact(&self) -> bool {
+        self.threshold == THRESHOLDS[0]
+    }
 }
 
 /// The largest real part of a set of eigenvalues (the spectral abscissa); `-inf` for none.
