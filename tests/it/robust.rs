@@ -692,3 +692,53 @@ fn a_small_set_meets_the_goal_robustly() {
         "a draw outside the envelope misses by {worst_excess} dB"
     );
 }
+
+#[test]
+fn the_schur_response_keeps_its_digits_at_the_lowest_frequencies() {
+    // The transmissibility of closed loops of the set from 1 mHz to 0.1 Hz, against a dense
+    // LU solve of the unbalanced `j w I - A` (numpy's method, within 1e-12 of a 40-digit
+    // solve on these loops: BENCHMARKS.md). The Schur form alone is off by up to 1e-8 at
+    // 1 mHz (its backward error eps |A| against the slow poles); the refinement below
+    // `REFINE_BELOW` of the fastest pole brings it to the reference's own level.
+    use glimit::analysis::freq::{SiteResponse, log_grid, max_sv3, site_map};
+    let config = common::config_of(&spec_path("glimit.toml"));
+    let nominal = Matrices::from_reference(&Reference::new(config.clone()).unwrap());
+    let gains = Gains {
+        position_hz: 0.0054,
+        acceleration_hz: 34.0,
+        leak_hz: 0.00349,
+        cancellation: 0.709,
+    };
+    let k = Controller::design(&nominal, &gains, Loops::BOTH).unwrap();
+    let ranges = Ranges::default();
+    let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
+    let site_list = sites(&config);
+    let map = site_map(&site_list).map(|x| Complex::new(x, 0.0));
+    let grid = log_grid(1e-3, 1e-1, 10);
+    let z = |m: &DMatrix<f64>| m.map(|x| Complex::new(x, 0.0));
+    let mut worst: f64 = 0.0;
+    for p in monte_carlo(&set, 40, 3) {
+        let cl = ClosedLoop::new(&set.plant(&config, &p).unwrap(), &k);
+        let ours = SiteResponse::new(&cl, &site_list);
+        assert!(ours.is_schur());
+        let n = cl.a.nrows();
+        for f in &grid {
+            let jw = Complex::new(0.0, std::f64::consts::TAU * f);
+            let m = DMatrix::<Complex<f64>>::identity(n, n) * jw - z(&cl.a);
+            // With one step of iterative refinement of its own (without it, nalgebra's LU
+            // is off by up to 6e-11 here).
+            let (lu, b) = (m.clone().lu(), z(&cl.b.columns(0, 3).into_owned()));
+            let x = lu.solve(&b).unwrap();
+            let x = &x + lu.solve(&(&b - &m * &x)).unwrap();
+            let g = &map * (z(&cl.c_accel) * x + z(&cl.d_accel.columns(0, 3).into_owned()));
+            let at = ours.at(*f).unwrap();
+            for (s, v) in at.iter().enumerate() {
+                let dense = max_sv3(&g.fixed_view::<3, 3>(3 * s, 0).into_owned());
+                worst = worst.max((v - dense).abs() / dense);
+            }
+        }
+    }
+    // Observed: 6.3e-11, the same with or without the reference's own refinement step;
+    // without glimit's refinement 4.4e-9, twenty times the tolerance.
+    assert!(worst < 2e-10, "{worst:e}");
+}

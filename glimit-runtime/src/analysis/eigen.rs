@@ -140,7 +140,9 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, EigenError> {
 
 /// A real Schur decomposition of a balanced matrix, `A = D Q T Q^T D^-1`: `D` the diagonal
 /// [`balancing`] (powers of two), `Q` orthogonal, `T` upper quasi-triangular (1x1 and 2x2
-/// diagonal blocks), with the eigenvalues read from `T`'s blocks.
+/// diagonal blocks), with the eigenvalues read from `T`'s blocks. The frequency response
+/// reuses it ([`crate::analysis::freq::Triangular`]): one decomposition serves a closed
+/// loop's stability and its transmissibility.
 #[derive(Clone, Debug)]
 pub struct RealSchur {
     /// `D`'s diagonal (all ones when the balanced matrix did not converge and `A` was

@@ -27,6 +27,11 @@ use alloc::vec::Vec;
 use nalgebra::{Complex, ComplexField, DMatrix, Vector3};
 
 use crate::analysis::control::ClosedLoop;
+use crate::analysis::eigen::RealSchur;
+
+mod triangular;
+
+pub use triangular::{REFINE_BELOW, Triangular};
 
 /// The frequency response at one frequency.
 #[derive(Clone, Debug, PartialEq)]
@@ -321,7 +326,24 @@ pub fn sites(config: &crate::config::Config) -> Vec<Site> {
 /// platform's translational and angular acceleration (small rotations: `a_r = a_o + alpha x r`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SiteResponse {
-    system: Hessenberg,
+    system: Solver,
+}
+
+/// A system's response, from its real Schur form where that is exact, else from its
+/// Hessenberg form.
+#[derive(Clone, Debug, PartialEq)]
+enum Solver {
+    Schur(Triangular),
+    Hessenberg(Hessenberg),
+}
+
+impl Solver {
+    fn at(&self, hz: f64) -> Option<DMatrix<Complex<f64>>> {
+        match self {
+            Solver::Schur(t) => t.at(hz),
+            Solver::Hessenberg(h) => h.at(hz),
+        }
+    }
 }
 
 /// The output map of the sites, `a_r = [I, -r~] [a_o; alpha]` per site (3 rows each, 3k x 6):
@@ -380,13 +402,27 @@ pub fn at_centre_of_mass(
 impl SiteResponse {
     /// For the closed loop `cl` and the sites `sites`.
     pub fn new(cl: &ClosedLoop, sites: &[Site]) -> SiteResponse {
+        SiteResponse::with_schur(cl, sites, RealSchur::new(&cl.a).ok().as_ref())
+    }
+
+    /// [`SiteResponse::new`] with a real Schur form of `cl.a` already at hand (the one its
+    /// eigenvalues came from): each frequency a back substitution in it ([`Triangular`]);
+    /// without one, or when it is not exact, a solve in Hessenberg form ([`Hessenberg`]).
+    pub fn with_schur(cl: &ClosedLoop, sites: &[Site], schur: Option<&RealSchur>) -> SiteResponse {
         let map = site_map(sites);
         let b = cl.b.columns(0, 3).into_owned();
         let c = &map * &cl.c_accel;
         let d = &map * cl.d_accel.columns(0, 3);
-        SiteResponse {
-            system: Hessenberg::new(&cl.a, &b, &c, &d),
-        }
+        let system = match schur.and_then(|s| Triangular::new(&cl.a, s, &b, &c, &d)) {
+            Some(t) => Solver::Schur(t),
+            None => Solver::Hessenberg(Hessenberg::new(&cl.a, &b, &c, &d)),
+        };
+        SiteResponse { system }
+    }
+
+    /// Whether the response is solved in Schur form (false: the Hessenberg fallback).
+    pub fn is_schur(&self) -> bool {
+        matches!(self.system, Solver::Schur(_))
     }
 
     /// The largest singular value of the 3x3 transmissibility at each site, at `hz`; `None`

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use super::set::UncertaintySet;
 use crate::analysis::control::{ClosedLoop, Controller};
-use crate::analysis::eigen::{EigenError, eigenvalues, spectral_abscissa};
+use crate::analysis::eigen::{EigenError, RealSchur, spectral_abscissa};
 use crate::analysis::freq::{Site, SiteResponse};
 use crate::analysis::stability::Stability;
 use crate::config::Config;
@@ -132,14 +132,16 @@ fn evaluate(
             source,
         })?;
     let cl = ClosedLoop::new(&plant, controller);
-    let eig = eigenvalues(&cl.a).map_err(|source| SweepError::Eigen {
+    // One Schur form for the eigenvalues and the response.
+    let schur = RealSchur::new(&cl.a).map_err(|source| SweepError::Eigen {
         at: set.describe(values),
         source,
     })?;
-    let abscissa = spectral_abscissa(&eig);
-    let stable = Stability::of(&eig).is_stable();
+    let eig = &schur.eigenvalues;
+    let abscissa = spectral_abscissa(eig);
+    let stable = Stability::of(eig).is_stable();
     let t = if stable && !grid.is_empty() {
-        SiteResponse::new(&cl, sites).worst(grid)
+        SiteResponse::with_schur(&cl, sites, Some(&schur)).worst(grid)
     } else {
         Vec::new()
     };

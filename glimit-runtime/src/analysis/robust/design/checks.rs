@@ -5,7 +5,7 @@ use alloc::vec::Vec;
 
 use super::Constraints;
 use crate::analysis::control::{ClosedLoop, Controller};
-use crate::analysis::eigen::eigenvalues;
+use crate::analysis::eigen::RealSchur;
 use crate::analysis::freq::{Site, SiteResponse, db, goal};
 use crate::analysis::noise::Plant;
 use crate::analysis::robust::delay::stable_with_delay;
@@ -175,8 +175,14 @@ pub(super) fn check(
         backoff,
     } = *at;
     let cl = ClosedLoop::new(&p.matrices, k);
-    let stable =
-        which.stable_known || eigenvalues(&cl.a).is_ok_and(|e| Stability::of(&e).is_stable());
+    // One Schur form for the eigenvalues and the margin's response.
+    let schur = (!which.stable_known)
+        .then(|| RealSchur::new(&cl.a).ok())
+        .flatten();
+    let stable = which.stable_known
+        || schur
+            .as_ref()
+            .is_some_and(|s| Stability::of(&s.eigenvalues).is_stable());
     let mut out = Check {
         stable,
         margin_db: f64::NEG_INFINITY,
@@ -189,7 +195,10 @@ pub(super) fn check(
         return out;
     }
     if !grid.is_empty() {
-        out.margin_db = margin(grid, &SiteResponse::new(&cl, sites).worst(grid));
+        out.margin_db = margin(
+            grid,
+            &SiteResponse::with_schur(&cl, sites, schur.as_ref()).worst(grid),
+        );
     } else {
         out.margin_db = f64::INFINITY;
     }
