@@ -634,24 +634,21 @@ pub fn design(
     }
     let mut best = best.expect("at least one start");
     let mut rounds = 0;
-    // The best candidate that passed the full check.
-    let mut passed: Option<(Gains, FullCheck)> = None;
-    let (gains, full) = loop {
+    // Every candidate that passed the full check's first two stages, in order; mu, the
+    // dearest stage, is computed afterwards, and only for the ones that can be taken.
+    let mut candidates: Vec<(Gains, FullCheck)> = Vec::new();
+    let last = loop {
         rounds += 1;
         let gains = rounded(&gains_at(&best.x));
         let k = Controller::design(&nominal, &gains, Loops::BOTH)?;
         let prewarp = Some(gains.acceleration_hz);
-        let full = full_check(&problem, config, &set, &all, &screen, &k, prewarp, true)?;
-        let meets = full.bounds.iter().all(|b| !b.violated());
-        if meets
-            && passed
-                .as_ref()
-                .is_none_or(|(_, p)| full.margin_db > p.margin_db)
-        {
-            passed = Some((gains, full.clone()));
+        let full = full_check(&problem, config, &set, &all, &screen, &k, prewarp, false)?;
+        let candidate = full.bounds.iter().all(|b| !b.violated());
+        if candidate {
+            candidates.push((gains, full.clone()));
         }
         if (full.add.is_empty() && full.travel.is_empty()) || rounds >= MAX_ROUNDS {
-            break passed.unwrap_or((gains, full));
+            break (gains, full, candidate);
         }
         for i in &full.travel {
             screen[*i].1.travel = true;
@@ -670,6 +667,40 @@ pub fn design(
         evaluations += m.evaluations;
         capped |= m.capped;
         best = m;
+    };
+    // The candidate taken: the largest margin among those mu passes too (the first of
+    // equal margins), tried in that order; else the last round's, with mu's stage when
+    // its first two passed.
+    let mut order: Vec<usize> = (0..candidates.len()).collect();
+    order.sort_by(|a, b| {
+        candidates[*b]
+            .1
+            .margin_db
+            .total_cmp(&candidates[*a].1.margin_db)
+    });
+    let mut taken = None;
+    for i in order {
+        let (gains, full) = &mut candidates[i];
+        let k = Controller::design(&nominal, gains, Loops::BOTH)?;
+        full.bounds.push(mu_bound(config, &set, &k)?);
+        if full.bounds.iter().all(|b| !b.violated()) {
+            taken = Some((*gains, full.clone()));
+            break;
+        }
+    }
+    let (gains, full) = match taken {
+        Some(t) => t,
+        None => {
+            let (gains, mut full, candidate) = last;
+            if candidate {
+                // Its mu was computed above (and failed).
+                full = candidates.last().expect("pushed").1.clone();
+            } else if full.mu_due {
+                let k = Controller::design(&nominal, &gains, Loops::BOTH)?;
+                full.bounds.push(mu_bound(config, &set, &k)?);
+            }
+            (gains, full)
+        }
     };
     let controller = Controller::design(&nominal, &gains, Loops::BOTH)?;
     let unbounded = super::travel::Travel {
@@ -716,6 +747,8 @@ struct FullCheck {
     add: Vec<(Vec<f64>, Which)>,
     /// Screen plants whose travel the search must check from now on.
     travel: Vec<usize>,
+    /// Whether every plant passed the first two stages, so that mu's stage is due.
+    mu_due: bool,
 }
 
 /// At most this many failing plants join the screen per round.
@@ -785,6 +818,7 @@ fn full_check(
         bounds: Vec::new(),
         add: Vec::new(),
         travel: Vec::new(),
+        mu_due: false,
     };
     // Stage 1: stability and the margin.
     let cheap = run(&mut all.iter().map(|p| (p, Which::default())), &grid, false);
@@ -908,22 +942,28 @@ fn full_check(
             limit: 1.0,
         });
     }
-    if !failing.is_empty() || !out.travel.is_empty() || !with_mu {
-        return Ok(out);
+    out.mu_due = failing.is_empty() && out.travel.is_empty();
+    if out.mu_due && with_mu {
+        out.bounds.push(mu_bound(config, set, k)?);
     }
-    // Stage 3: mu's upper bound (the dearest check, once everything else passes).
+    Ok(out)
+}
+
+/// The full check's last stage, mu's upper bound over the set (the dearest check, made once
+/// everything else passes): at [`MU_LIMIT`] when it reaches that on mu's grid (or the loop
+/// has a pole on it), else 0.
+fn mu_bound(config: &Config, set: &UncertaintySet, k: &Controller) -> Result<Bound, DesignError> {
     let lft = Lft::new(config, set, k)?;
     let reaches = match mu_reaches(&lft, &mu_grid(&lft)?, MU_LIMIT) {
         Ok(r) => r,
         Err(MuCurveError::Pole(_)) => true,
         Err(e) => return Err(e.into()),
     };
-    out.bounds.push(Bound {
+    Ok(Bound {
         constraint: Constraint::Mu,
         value: if reaches { MU_LIMIT } else { 0.0 },
         limit: MU_LIMIT,
-    });
-    Ok(out)
+    })
 }
 
 #[cfg(test)]
