@@ -174,9 +174,9 @@ impl Steps {
         })
     }
 
-    /// The worst axis of the step responses to `input(axis)`.
-    fn worst(&self, input: &dyn Fn(usize) -> DMatrix<f64>) -> Result<Travel, TravelError> {
-        let columns: Vec<DMatrix<f64>> = (0..3).map(input).collect();
+    /// The worst axis of each group of three step responses, one per axis, of `columns`
+    /// (three per group; one hold per time segment serves them all).
+    fn worst(&self, columns: &[DMatrix<f64>]) -> Result<Vec<Travel>, TravelError> {
         let peaks = match &self.fixed {
             Some(a) => {
                 let inputs: Vec<OVector<f64, Const<N>>> = columns
@@ -193,46 +193,66 @@ impl Steps {
                 peaks::<Dyn>(&self.cl.a, &inputs, &self.c_pos, self.horizon)?
             }
         };
-        let mut out = Travel {
-            peak: 0.0,
-            axis: 0,
-            at: 0.0,
-        };
-        for (axis, (p, at)) in peaks.into_iter().enumerate() {
-            if p > out.peak {
-                out = Travel { peak: p, axis, at };
-            }
-        }
-        Ok(out)
+        Ok(peaks
+            .chunks(3)
+            .map(|group| {
+                let mut out = Travel {
+                    peak: 0.0,
+                    axis: 0,
+                    at: 0.0,
+                };
+                for (axis, (p, at)) in group.iter().enumerate() {
+                    if *p > out.peak {
+                        out = Travel {
+                            peak: *p,
+                            axis,
+                            at: *at,
+                        };
+                    }
+                }
+                out
+            })
+            .collect())
     }
 
-    fn bias(&self, m: &Matrices, k: &Controller) -> Result<Travel, TravelError> {
+    /// The input columns of a 1 micro-g accelerometer bias along each axis.
+    fn bias_columns(m: &Matrices, k: &Controller) -> Vec<DMatrix<f64>> {
         let n = m.module_count();
-        self.worst(&|axis| {
-            let mut xdd = DMatrix::zeros(6, 1);
-            xdd[axis] = MICRO_G;
-            let mut b = DMatrix::zeros(4 * n, 1);
-            b.view_mut((2 * n, 0), (2 * n, 1))
-                .copy_from(&(&m.accel_sensor * xdd));
-            bias_input(m, k, &b)
-        })
+        (0..3)
+            .map(|axis| {
+                let mut xdd = DMatrix::zeros(6, 1);
+                xdd[axis] = MICRO_G;
+                let mut b = DMatrix::zeros(4 * n, 1);
+                b.view_mut((2 * n, 0), (2 * n, 1))
+                    .copy_from(&(&m.accel_sensor * xdd));
+                bias_input(m, k, &b)
+            })
+            .collect()
     }
 
-    fn base(&self) -> Result<Travel, TravelError> {
-        self.worst(&|axis| self.cl.b.columns(axis, 1) * MICRO_G)
+    /// The input columns of a 1 micro-g base acceleration step along each axis.
+    fn base_columns(&self) -> Vec<DMatrix<f64>> {
+        (0..3)
+            .map(|axis| self.cl.b.columns(axis, 1) * MICRO_G)
+            .collect()
     }
 }
 
 /// The travel for a 1 micro-g accelerometer bias alone (worst axis).
 pub fn bias_travel(m: &Matrices, k: &Controller) -> Result<Travel, TravelError> {
-    Steps::new(m, k)?.bias(m, k)
+    let steps = Steps::new(m, k)?;
+    Ok(steps.worst(&Steps::bias_columns(m, k))?[0])
 }
 
-/// The travel budget of a closed loop of plant `m` and controller `k`.
+/// The travel budget of a closed loop of plant `m` and controller `k`: the bias's and the
+/// base step's six responses in one pass (the same holds).
 pub fn travel(m: &Matrices, k: &Controller) -> Result<TravelBudget, TravelError> {
     let steps = Steps::new(m, k)?;
+    let mut columns = Steps::bias_columns(m, k);
+    columns.extend(steps.base_columns());
+    let worst = steps.worst(&columns)?;
     Ok(TravelBudget {
-        bias: steps.bias(m, k)?,
-        base: steps.base()?,
+        bias: worst[0],
+        base: worst[1],
     })
 }
