@@ -401,3 +401,36 @@ fn the_tradeoff_brackets_where_the_goal_becomes_reachable_and_each_side_is_what_
     .unwrap();
     assert!(none.is_none());
 }
+
+#[test]
+fn the_assessment_reuses_the_designs_mu_and_it_is_the_one_it_would_compute() {
+    // The design's full check ends with mu over the set for the controller it takes; the
+    // report's assessment takes that curve instead of computing it again. It must be the
+    // same curve, number for number, as the assessment's own for those gains.
+    use glimit::analysis::robust::{
+        Constraints, Ranges, UncertaintySet, assess, assess_observed, design,
+    };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/glimit.toml");
+    let config = common::config_of(&path);
+    let ranges = Ranges::default().scaled(0.1);
+    let d = design(&config, &ranges, &Constraints::new(&ranges)).unwrap();
+    let known = d.mu.clone().expect("the full check reached mu");
+    let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
+    let fresh = assess(&config, &set, &d.gains, 20, 1).unwrap();
+    assert_eq!(fresh.mu.as_ref(), Some(&known));
+    // Given, it is taken as it is (a curve altered on purpose shows up in the assessment).
+    let mut altered = known.clone();
+    altered.peak_upper *= 2.0;
+    let reused = assess_observed(
+        &config,
+        &set,
+        &d.gains,
+        20,
+        1,
+        Some(altered.clone()),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(reused.mu, Some(altered));
+    assert_eq!(reused.monte_carlo, fresh.monte_carlo);
+}

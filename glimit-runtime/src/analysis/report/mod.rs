@@ -352,12 +352,20 @@ impl Report {
             return Ok(report);
         }
         let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
+        // The design's mu, when it made one for these gains (it did on this set).
+        let known_mu = report
+            .controller
+            .design
+            .as_ref()
+            .filter(|d| d.gains == report.controller.gains)
+            .and_then(|d| d.mu.clone());
         let a = assess_observed(
             config,
             &set,
             &report.controller.gains,
             options.draws,
             options.seed,
+            known_mu,
             &mut |s| progress(Stage::Robustness(s)),
         )?;
         let robustness = Robustness::new(a, &report.matrices, &report.controller.constraints);

@@ -225,16 +225,20 @@ pub fn assess(
     draws: usize,
     seed: u64,
 ) -> Result<Assessment, AssessError> {
-    assess_observed(config, set, gains, draws, seed, &mut |_| {})
+    assess_observed(config, set, gains, draws, seed, None, &mut |_| {})
 }
 
-/// [`assess`], calling `progress` as each of its stages starts.
+/// [`assess`], calling `progress` as each of its stages starts, with mu over the set already
+/// computed for these gains on this set when `mu` is given (the design's full check's:
+/// [`super::Design::mu`]), instead of computing it again.
+#[allow(clippy::too_many_arguments)] // assess's inputs, the curve known, the observer
 pub fn assess_observed(
     config: &Config,
     set: &UncertaintySet,
     gains: &Gains,
     draws: usize,
     seed: u64,
+    mu: Option<MuCurve>,
     progress: &mut dyn FnMut(AssessStage),
 ) -> Result<Assessment, AssessError> {
     progress(AssessStage::Nominal);
@@ -249,6 +253,7 @@ pub fn assess_observed(
         open_controller,
         draws,
         seed,
+        mu,
         progress,
     )?;
     a.gains = Some(*gains);
@@ -281,6 +286,7 @@ pub fn assess_controller(
         open_controller,
         draws,
         seed,
+        None,
         &mut |_| {},
     )
 }
@@ -294,6 +300,7 @@ fn assess_loop(
     open_controller: Controller,
     draws: usize,
     seed: u64,
+    known_mu: Option<MuCurve>,
     progress: &mut dyn FnMut(AssessStage),
 ) -> Result<Assessment, AssessError> {
     let open_loop = ClosedLoop::new(nominal, &open_controller);
@@ -303,10 +310,10 @@ fn assess_loop(
     let nominal_stability = Stability::of(&eig);
     let lft = Lft::new(config, set, &controller)?;
     progress(AssessStage::Mu);
-    let mu = if nominal_stability.is_stable() {
-        Some(mu_curve(&lft, &mu_grid(&lft)?)?)
-    } else {
-        None
+    let mu = match known_mu {
+        _ if !nominal_stability.is_stable() => None,
+        Some(curve) => Some(curve),
+        None => Some(mu_curve(&lft, &mu_grid(&lft)?)?),
     };
     let mut modes = resonances(&eig);
     modes.extend(resonances(&open_eig));

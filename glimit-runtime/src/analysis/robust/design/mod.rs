@@ -48,7 +48,7 @@ use super::set::{Ranges, UncertaintySet};
 use super::sweep::{SweepError, monte_carlo, vertices};
 use super::travel::{TravelBudget, travel};
 use super::unmodelled::Unmodelled;
-use super::{MuCurveError, envelope_grid, mu_grid, mu_reaches};
+use super::{MuCurve, MuCurveError, envelope_grid, mu_curve, mu_grid};
 use crate::analysis::control::{ClosedLoop, ControlError, Controller, Gains, Loops};
 use crate::analysis::eigen::eigenvalues;
 use crate::analysis::freq::{SiteResponse, log_grid, resonances, sites};
@@ -282,6 +282,9 @@ pub struct Design {
     pub capped: bool,
     /// The rounds of full checks made.
     pub rounds: usize,
+    /// mu over the set for the designed controller, when the full check got to its last
+    /// stage (the assessment of the design reuses it: [`super::assess_observed`]).
+    pub mu: Option<MuCurve>,
 }
 
 impl Design {
@@ -682,7 +685,9 @@ pub fn design(
     for i in order {
         let (gains, full) = &mut candidates[i];
         let k = Controller::design(&nominal, gains, Loops::BOTH)?;
-        full.bounds.push(mu_bound(config, &set, &k)?);
+        let (bound, curve) = mu_bound(config, &set, &k)?;
+        full.bounds.push(bound);
+        full.mu = curve;
         if full.bounds.iter().all(|b| !b.violated()) {
             taken = Some((*gains, full.clone()));
             break;
@@ -697,7 +702,9 @@ pub fn design(
                 full = candidates.last().expect("pushed").1.clone();
             } else if full.mu_due {
                 let k = Controller::design(&nominal, &gains, Loops::BOTH)?;
-                full.bounds.push(mu_bound(config, &set, &k)?);
+                let (bound, curve) = mu_bound(config, &set, &k)?;
+                full.bounds.push(bound);
+                full.mu = curve;
             }
             (gains, full)
         }
@@ -732,6 +739,7 @@ pub fn design(
         evaluations,
         capped,
         rounds,
+        mu: full.mu,
     })
 }
 
@@ -749,6 +757,8 @@ struct FullCheck {
     travel: Vec<usize>,
     /// Whether every plant passed the first two stages, so that mu's stage is due.
     mu_due: bool,
+    /// mu over the set, when its stage was made.
+    mu: Option<MuCurve>,
 }
 
 /// At most this many failing plants join the screen per round.
@@ -819,6 +829,7 @@ fn full_check(
         add: Vec::new(),
         travel: Vec::new(),
         mu_due: false,
+        mu: None,
     };
     // Stage 1: stability and the margin.
     let cheap = run(&mut all.iter().map(|p| (p, Which::default())), &grid, false);
@@ -944,26 +955,44 @@ fn full_check(
     }
     out.mu_due = failing.is_empty() && out.travel.is_empty();
     if out.mu_due && with_mu {
-        out.bounds.push(mu_bound(config, set, k)?);
+        let (bound, curve) = mu_bound(config, set, k)?;
+        out.bounds.push(bound);
+        out.mu = curve;
     }
     Ok(out)
 }
 
-/// The full check's last stage, mu's upper bound over the set (the dearest check, made once
-/// everything else passes): at [`MU_LIMIT`] when it reaches that on mu's grid (or the loop
-/// has a pole on it), else 0.
-fn mu_bound(config: &Config, set: &UncertaintySet, k: &Controller) -> Result<Bound, DesignError> {
+/// The full check's last stage, mu over the set (the dearest check, made once everything
+/// else passes): the bound at [`MU_LIMIT`] when the upper bound reaches that at a frequency
+/// of mu's grid (or the loop has a pole on it), else 0; with the whole curve
+/// ([`super::mu_curve`], the refined peaks included), which the assessment of the design
+/// then reuses instead of computing it again.
+fn mu_bound(
+    config: &Config,
+    set: &UncertaintySet,
+    k: &Controller,
+) -> Result<(Bound, Option<MuCurve>), DesignError> {
     let lft = Lft::new(config, set, k)?;
-    let reaches = match mu_reaches(&lft, &mu_grid(&lft)?, MU_LIMIT) {
-        Ok(r) => r,
-        Err(MuCurveError::Pole(_)) => true,
+    let grid = mu_grid(&lft)?;
+    let (reaches, curve) = match mu_curve(&lft, &grid) {
+        Ok(curve) => {
+            let on_grid = |f: &f64| grid.binary_search_by(|g| g.total_cmp(f)).is_ok();
+            let reaches = curve
+                .grid
+                .iter()
+                .zip(&curve.upper)
+                .any(|(f, u)| *u >= MU_LIMIT && on_grid(f));
+            (reaches, Some(curve))
+        }
+        Err(MuCurveError::Pole(_)) => (true, None),
         Err(e) => return Err(e.into()),
     };
-    Ok(Bound {
+    let bound = Bound {
         constraint: Constraint::Mu,
         value: if reaches { MU_LIMIT } else { 0.0 },
         limit: MU_LIMIT,
-    })
+    };
+    Ok((bound, curve))
 }
 
 #[cfg(test)]
