@@ -49,6 +49,11 @@ impl Drop for Steps {
         self.bar.finish_and_clear();
         if let Some(t) = &self.timings {
             eprint!("{}", table(t, Instant::now()));
+            eprintln!(
+                "closed-loop responses solved in Hessenberg form (no exact Schur form: the \
+                 unrefined low frequencies): {}",
+                glimit::analysis::freq::hessenberg_fallbacks()
+            );
         }
     }
 }

@@ -742,3 +742,38 @@ fn the_schur_response_keeps_its_digits_at_the_lowest_frequencies() {
     // without glimit's refinement 4.4e-9, twenty times the tolerance.
     assert!(worst < 2e-10, "{worst:e}");
 }
+
+#[test]
+fn a_schur_form_that_is_not_exact_falls_back_to_the_hessenberg_solve_and_is_counted() {
+    use glimit::analysis::eigen::RealSchur;
+    use glimit::analysis::freq::{SiteResponse, hessenberg_fallbacks};
+    let config = common::config_of(&spec_path("glimit.toml"));
+    let nominal = Matrices::from_reference(&Reference::new(config.clone()).unwrap());
+    // The designed gains (their loop's QR iteration converges at machine precision; that of
+    // `Gains::default()` stalls there and falls back by itself).
+    let gains = Gains {
+        position_hz: 0.0054,
+        acceleration_hz: 34.0,
+        leak_hz: 0.00349,
+        cancellation: 0.709,
+    };
+    let k = Controller::design(&nominal, &gains, Loops::BOTH).unwrap();
+    let cl = ClosedLoop::new(&nominal, &k);
+    let site_list = sites(&config);
+    let mut schur = RealSchur::new(&cl.a).unwrap();
+    let exact = SiteResponse::with_schur(&cl, &site_list, Some(&schur));
+    assert!(exact.is_schur());
+    // The counter is the process's (other tests add to it in parallel): it only grows.
+    let before = hessenberg_fallbacks();
+    schur.threshold = 1e-10;
+    let fallback = SiteResponse::with_schur(&cl, &site_list, Some(&schur));
+    assert!(!fallback.is_schur());
+    assert!(hessenberg_fallbacks() > before);
+    // The same response either way, to the Hessenberg path's accuracy.
+    for f in [0.01, 0.1, 1.0, 10.0] {
+        let (a, b) = (exact.at(f).unwrap(), fallback.at(f).unwrap());
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() <= 1e-9 * x, "{f} Hz: {x} {y}");
+        }
+    }
+}

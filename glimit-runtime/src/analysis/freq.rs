@@ -329,6 +329,19 @@ pub struct SiteResponse {
     system: Solver,
 }
 
+/// How many [`SiteResponse`]s of this process were solved in Hessenberg form because no exact
+/// Schur form was at hand ([`hessenberg_fallbacks`]).
+static HESSENBERG_FALLBACKS: core::sync::atomic::AtomicUsize =
+    core::sync::atomic::AtomicUsize::new(0);
+
+/// How many site responses since the process started fell back from the Schur form to the
+/// Hessenberg solve (a Schur form that converged only at a looser threshold, or one not
+/// quasi-triangular): their lowest frequencies have the Hessenberg path's accuracy, not the
+/// refined one's (docs/analysis.md, "Transmissibility"). `--timings` prints it.
+pub fn hessenberg_fallbacks() -> usize {
+    HESSENBERG_FALLBACKS.load(core::sync::atomic::Ordering::Relaxed)
+}
+
 /// A system's response, from its real Schur form where that is exact, else from its
 /// Hessenberg form.
 #[derive(Clone, Debug, PartialEq)]
@@ -415,7 +428,10 @@ impl SiteResponse {
         let d = &map * cl.d_accel.columns(0, 3);
         let system = match schur.and_then(|s| Triangular::new(&cl.a, s, &b, &c, &d)) {
             Some(t) => Solver::Schur(t),
-            None => Solver::Hessenberg(Hessenberg::new(&cl.a, &b, &c, &d)),
+            None => {
+                HESSENBERG_FALLBACKS.fetch_add(1, core::sync::atomic::Ordering::Relaxed);
+                Solver::Hessenberg(Hessenberg::new(&cl.a, &b, &c, &d))
+            }
         };
         SiteResponse { system }
     }
