@@ -168,6 +168,15 @@ fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
     m.transpose().as_slice().to_vec()
 }
 
+/// The largest |m_ij| off the diagonal of `m`: with the diagonal's |j w - m_ii|, the largest
+/// modulus of `j w I - m`, the scale of the solves' singularity test.
+fn largest_off_diagonal(m: &DMatrix<f64>) -> f64 {
+    (0..m.nrows())
+        .flat_map(|i| (0..m.ncols()).filter(move |j| *j != i).map(move |j| (i, j)))
+        .map(|ij| m[ij].abs())
+        .fold(0.0, f64::max)
+}
+
 impl Hessenberg {
     /// Reduces `(A, B, C, D)`, balanced first ([`crate::analysis::eigen::balancing`]:
     /// `D^-1 A D`, `D^-1 B`, `C D` with `D` powers of two, the same system exactly), so that
@@ -179,10 +188,7 @@ impl Hessenberg {
         let b = DMatrix::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)] / s[i]);
         let c = DMatrix::from_fn(c.nrows(), c.ncols(), |i, j| c[(i, j)] * s[j]);
         let (q, h) = a.hessenberg().unpack();
-        let off_diagonal = (0..h.nrows())
-            .flat_map(|i| (0..h.ncols()).filter(move |j| *j != i).map(move |j| (i, j)))
-            .map(|ij| h[ij].abs())
-            .fold(0.0, f64::max);
+        let off_diagonal = largest_off_diagonal(&h);
         Hessenberg {
             n: h.nrows(),
             b: row_major(&(q.transpose() * &b)),

@@ -6,6 +6,7 @@ use alloc::vec::Vec;
 
 use nalgebra::{Complex, ComplexField, DMatrix};
 
+use super::{largest_off_diagonal, row_major};
 use crate::analysis::eigen::RealSchur;
 
 /// A state-space system `(A, B, C, D)` in the coordinates of a real Schur form of `A`: each
@@ -104,16 +105,11 @@ impl Triangular {
         let w = q.transpose() * (&balanced * q - q * t);
         let b = DMatrix::from_fn(n, b.ncols(), |i, j| b[(i, j)] / s[i]);
         let c = DMatrix::from_fn(c.nrows(), n, |i, j| c[(i, j)] * s[j]);
-        let off_diagonal = (0..n)
-            .flat_map(|i| (0..n).filter(move |j| *j != i).map(move |j| (i, j)))
-            .map(|ij| t[ij].abs())
-            .fold(0.0, f64::max);
         let fastest = schur
             .eigenvalues
             .iter()
             .map(|l| l.modulus())
             .fold(0.0, f64::max);
-        let row_major = |m: &DMatrix<f64>| m.transpose().as_slice().to_vec();
         Some(Triangular {
             n,
             t: row_major(t),
@@ -123,7 +119,7 @@ impl Triangular {
             d: d.clone(),
             w: row_major(&w),
             refine_below: REFINE_BELOW * fastest,
-            off_diagonal,
+            off_diagonal: largest_off_diagonal(t),
         })
     }
 
