@@ -173,12 +173,13 @@ impl RealSchur {
         let ones = nalgebra::DVector::from_element(n, 1.0);
         let d = balancing(a);
         let b = DMatrix::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
+        // The balanced matrix (as given when balancing would not stay finite), then as given.
         let balanced = if b.iter().all(|x| x.is_finite()) {
-            (b, d)
+            (&b, &d)
         } else {
-            (a.clone(), ones.clone())
+            (a, &ones)
         };
-        for (m, d) in [balanced, (a.clone(), ones)] {
+        for (m, d) in [balanced, (a, &ones)] {
             for eps in THRESHOLDS {
                 if let Some(schur) = Schur::try_new(m.clone(), eps, iteration_cap(n)) {
                     let eig = schur.complex_eigenvalues();
@@ -186,7 +187,7 @@ impl RealSchur {
                         let eigenvalues = eig.iter().copied().collect();
                         let (q, t) = schur.unpack();
                         return Ok(RealSchur {
-                            balancing: d,
+                            balancing: d.clone(),
                             q,
                             t,
                             eigenvalues,
