@@ -693,14 +693,10 @@ fn a_small_set_meets_the_goal_robustly() {
     );
 }
 
-#[test]
-fn the_schur_response_keeps_its_digits_at_the_lowest_frequencies() {
-    // The transmissibility of closed loops of the set from 1 mHz to 0.1 Hz, against a dense
-    // LU solve of the unbalanced `j w I - A` (numpy's method, within 1e-12 of a 40-digit
-    // solve on these loops: BENCHMARKS.md). The Schur form alone is off by up to 1e-8 at
-    // 1 mHz (its backward error eps |A| against the slow poles); the refinement below
-    // `REFINE_BELOW` of the fastest pole brings it to the reference's own level.
-    use glimit::analysis::freq::{SiteResponse, log_grid, max_sv3, site_map};
+/// The reference spec, its nominal plant and the controller glimit designs for it (its gains
+/// as `glimit design specs/glimit.toml` prints them: their loop's QR iteration converges at
+/// machine precision, where that of `Gains::default()` stalls and falls back by itself).
+fn designed_loop() -> (Config, Matrices, Controller) {
     let config = common::config_of(&spec_path("glimit.toml"));
     let nominal = Matrices::from_reference(&Reference::new(config.clone()).unwrap());
     let gains = Gains {
@@ -710,6 +706,18 @@ fn the_schur_response_keeps_its_digits_at_the_lowest_frequencies() {
         cancellation: 0.709,
     };
     let k = Controller::design(&nominal, &gains, Loops::BOTH).unwrap();
+    (config, nominal, k)
+}
+
+#[test]
+fn the_schur_response_keeps_its_digits_at_the_lowest_frequencies() {
+    // The transmissibility of closed loops of the set from 1 mHz to 0.1 Hz, against a dense
+    // LU solve of the unbalanced `j w I - A` (numpy's method, within 1e-12 of a 40-digit
+    // solve on these loops: BENCHMARKS.md). The Schur form alone is off by up to 1e-8 at
+    // 1 mHz (its backward error eps |A| against the slow poles); the refinement below
+    // `REFINE_BELOW` of the fastest pole brings it to the reference's own level.
+    use glimit::analysis::freq::{SiteResponse, log_grid, max_sv3, site_map};
+    let (config, _, k) = designed_loop();
     let ranges = Ranges::default();
     let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
     let site_list = sites(&config);
@@ -747,17 +755,7 @@ fn the_schur_response_keeps_its_digits_at_the_lowest_frequencies() {
 fn a_schur_form_that_is_not_exact_falls_back_to_the_hessenberg_solve_and_is_counted() {
     use glimit::analysis::eigen::RealSchur;
     use glimit::analysis::freq::{SiteResponse, hessenberg_fallbacks};
-    let config = common::config_of(&spec_path("glimit.toml"));
-    let nominal = Matrices::from_reference(&Reference::new(config.clone()).unwrap());
-    // The designed gains (their loop's QR iteration converges at machine precision; that of
-    // `Gains::default()` stalls there and falls back by itself).
-    let gains = Gains {
-        position_hz: 0.0054,
-        acceleration_hz: 34.0,
-        leak_hz: 0.00349,
-        cancellation: 0.709,
-    };
-    let k = Controller::design(&nominal, &gains, Loops::BOTH).unwrap();
+    let (config, nominal, k) = designed_loop();
     let cl = ClosedLoop::new(&nominal, &k);
     let site_list = sites(&config);
     let mut schur = RealSchur::new(&cl.a).unwrap();
