@@ -999,6 +999,40 @@ fn mu_bound(
 mod tests {
     use super::*;
 
+    /// The mu stage's verdict on both sides: the designed loop of the reference spec passes on
+    /// the declared set (its peak is 0.53) and fails on one three times as wide.
+    #[cfg(feature = "spec")]
+    #[test]
+    fn the_mu_stage_passes_the_designed_loop_and_fails_it_on_a_set_three_times_as_wide() {
+        let text = include_str!("../../../../../specs/glimit.toml");
+        let config = crate::spec::Spec::parse("glimit.toml", text)
+            .unwrap()
+            .resolve_with(&[])
+            .unwrap();
+        let nominal = Matrices::from_reference(&Reference::new(config.clone()).unwrap());
+        let gains = Gains {
+            position_hz: 0.0054,
+            acceleration_hz: 34.0,
+            leak_hz: 0.00349,
+            cancellation: 0.709,
+        };
+        let k = Controller::design(&nominal, &gains, Loops::BOTH).unwrap();
+        let at = |scale: f64| {
+            let ranges = Ranges::default().scaled(scale);
+            let set = UncertaintySet::new(ranges, config.umbilical_count(), config.module_count());
+            mu_bound(&config, &set, &k).unwrap()
+        };
+        let (declared, curve) = at(1.0);
+        let curve = curve.expect("no pole on the axis");
+        assert!(
+            !declared.violated() && curve.peak_upper < MU_LIMIT,
+            "{declared:?}"
+        );
+        let (wide, curve) = at(3.0);
+        let curve = curve.expect("no pole on the axis");
+        assert!(wide.violated() && curve.peak_upper >= MU_LIMIT, "{wide:?}");
+    }
+
     #[test]
     fn a_bound_says_when_it_is_the_search_end_and_by_how_much_it_breaks_its_limit() {
         let delay = |value| Bound {
